@@ -28,8 +28,8 @@ pub use context::{GpuContext, test_context};
 pub use map::MapSpec;
 pub use materials::GpuMaterial;
 pub use renderer::{
-    Camera, DisplaySettings, FrameImages, LampState, MemoryReport, PassTimes, RenderConfig,
-    Renderer, Triangle,
+    Camera, DisplaySettings, FrameImages, LampState, MAX_MOVING_VEHICLES, MemoryReport, PassTimes,
+    RenderConfig, Renderer, Triangle,
 };
 pub use scene_input::{SceneInput, from_scene};
 

@@ -223,6 +223,18 @@ struct ProfileU {
 
 const SHADOW_STRIDE: u64 = 256;
 
+/// Vehicles whose bodies can move after the renderer is built ([`Renderer::set_vehicle_transforms`]);
+/// the triangles of vehicles with a higher index stay where they were built. 64 transforms fill
+/// 4 KiB of uniform buffer, read by the G-buffer and shadow vertex shaders.
+pub const MAX_MOVING_VEHICLES: usize = 64;
+
+const IDENTITY_F32: [[f32; 4]; 4] = [
+    [1.0, 0.0, 0.0, 0.0],
+    [0.0, 1.0, 0.0, 0.0],
+    [0.0, 0.0, 1.0, 0.0],
+    [0.0, 0.0, 0.0, 1.0],
+];
+
 /// Inverse of the G-buffer's octahedral normal encoding (gbuffer.wgsl).
 fn oct_decode(x: f32, y: f32) -> [f32; 3] {
     let mut v = glam::Vec3::new(x, y, 1.0 - x.abs() - y.abs());
@@ -298,6 +310,8 @@ pub struct Renderer {
     frame_buffer: wgpu::Buffer,
     lamp_buffer: wgpu::Buffer,
     shadow_view_buffer: wgpu::Buffer,
+    /// `moved_from_built` per vehicle (gbuffer.wgsl / shadow.wgsl), [`MAX_MOVING_VEHICLES`] of them.
+    vehicle_buffer: wgpu::Buffer,
     lamp_count: usize,
     profile_extents: Vec<[f64; 4]>,
     profile_count: usize,
@@ -494,6 +508,11 @@ impl Renderer {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
+        let vehicle_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("vehicle transforms"),
+            contents: bytemuck::cast_slice(&[IDENTITY_F32; MAX_MOVING_VEHICLES]),
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        });
         let n_lamps = lamp_count.max(1);
         let lamp_buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("lamps"),
@@ -674,11 +693,11 @@ impl Renderer {
 
         let gb_bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("gbuffer"),
-            entries: &[bgl_entry(0, uniform(false))],
+            entries: &[bgl_entry(0, uniform(false)), bgl_entry(1, uniform(false))],
         });
         let sh_bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("shadow"),
-            entries: &[bgl_entry(0, uniform(true))],
+            entries: &[bgl_entry(0, uniform(true)), bgl_entry(1, uniform(false))],
         });
         use wgpu::TextureViewDimension as D;
         let li_bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -861,22 +880,34 @@ impl Renderer {
         let gbuffer_bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("gbuffer"),
             layout: &gb_bgl,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: camera_buffer.as_entire_binding(),
-            }],
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: camera_buffer.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: vehicle_buffer.as_entire_binding(),
+                },
+            ],
         });
         let shadow_bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("shadow"),
             layout: &sh_bgl,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                    buffer: &shadow_view_buffer,
-                    offset: 0,
-                    size: NonZeroU64::new(80),
-                }),
-            }],
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                        buffer: &shadow_view_buffer,
+                        offset: 0,
+                        size: NonZeroU64::new(80),
+                    }),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: vehicle_buffer.as_entire_binding(),
+                },
+            ],
         });
         let view = |t: &wgpu::Texture| t.create_view(&Default::default());
         let map_view = map_tex.create_view(&wgpu::TextureViewDescriptor {
@@ -946,6 +977,7 @@ impl Renderer {
             frame_buffer,
             lamp_buffer,
             shadow_view_buffer,
+            vehicle_buffer,
             lamp_count,
             profile_extents: profiles.iter().map(shadow::lit_extent).collect(),
             profile_count: profiles.len(),
@@ -1047,6 +1079,37 @@ impl Renderer {
 
     pub fn memory(&self) -> MemoryReport {
         self.memory
+    }
+
+    /// Moves vehicle bodies: `moved_from_built[i]` is the rigid transform of vehicle `i` (the
+    /// [`Triangle::vehicle`] id) from its pose when the renderer was built to its pose now,
+    /// `world_from_vehicle_now · world_from_vehicle_built⁻¹`. Vehicles past the slice (and past
+    /// [`MAX_MOVING_VEHICLES`], an error) keep their built pose. Positions and both normals of their
+    /// triangles are transformed in the vertex shaders of the G-buffer and shadow passes, so the
+    /// lighting pass sees the moved surfaces and the shadow maps the moved occluders. Cheap: one
+    /// 4 KiB buffer write, no rebuild; takes effect at the next [`Renderer::render`].
+    pub fn set_vehicle_transforms(
+        &mut self,
+        moved_from_built: &[DAffine3],
+    ) -> Result<(), GpuError> {
+        if moved_from_built.len() > MAX_MOVING_VEHICLES {
+            return Err(GpuError::Config(format!(
+                "{} vehicle transforms given; at most {MAX_MOVING_VEHICLES} vehicles can move",
+                moved_from_built.len()
+            )));
+        }
+        let mut data = [IDENTITY_F32; MAX_MOVING_VEHICLES];
+        for (d, t) in data.iter_mut().zip(moved_from_built) {
+            if !t.is_finite() {
+                return Err(GpuError::Config(
+                    "vehicle transform with a non-finite entry".into(),
+                ));
+            }
+            *d = m4(DMat4::from(*t));
+        }
+        self.queue
+            .write_buffer(&self.vehicle_buffer, 0, bytemuck::cast_slice(&data));
+        Ok(())
     }
 
     pub fn set_camera(&mut self, camera: Camera) {

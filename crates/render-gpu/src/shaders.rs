@@ -50,3 +50,18 @@ pub fn all_sources() -> Vec<(&'static str, String)> {
         ("lighting", lighting_source(&MapSpec::default())),
     ]
 }
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn vehicle_transform_arrays_match_the_rust_constant() {
+        let decl = format!(
+            "moved_from_built: array<mat4x4<f32>, {}>",
+            crate::MAX_MOVING_VEHICLES
+        );
+        let guard = format!("vehicle < {}u", crate::MAX_MOVING_VEHICLES);
+        for src in [super::GBUFFER_WGSL, super::SHADOW_WGSL] {
+            assert!(src.contains(&decl) && src.contains(&guard));
+        }
+    }
+}

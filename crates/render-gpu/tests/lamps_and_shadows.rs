@@ -211,3 +211,105 @@ fn sixteen_lamps() {
 fn sixty_four_lamps() {
     run(64, Variant::Map2d, 1);
 }
+
+/// Vehicle bodies move after the renderer is built (`Renderer::set_vehicle_transforms`): two boxes
+/// belong to vehicles 0 and 1; vehicle 0 turns 90° about its own vertical axis and drives on,
+/// vehicle 1 only drives sideways. Afterwards the G-buffer must show the boxes at their new places
+/// (none left at the old ones) and the shadows must agree with the independent evaluation over the
+/// moved boxes.
+#[test]
+fn vehicle_bodies_move_with_their_transforms() {
+    use glam::{DAffine3, DMat3};
+    let Some(ctx) = test_context() else { return };
+    let built = Case {
+        boxes: vec![
+            (DVec3::new(10.0, -1.0, 0.0), DVec3::new(11.6, -0.2, 1.2)),
+            (DVec3::new(18.0, 0.5, 0.0), DVec3::new(18.8, 1.3, 1.4)),
+            (DVec3::new(24.0, -4.5, 0.0), DVec3::new(24.8, -3.7, 1.0)),
+        ],
+    };
+    let mut tris = ground(-5.0, 300.0, 60.0, 0);
+    for (k, (a, b)) in built.boxes.iter().enumerate() {
+        for mut t in boxed(*a, *b, 0) {
+            t.vehicle = (k < 2).then_some(k as u32);
+            tris.push(t);
+        }
+    }
+    // vehicle 0: yaw 90° about its centre (10.8, −0.6), then 4 m on and 1.5 m to the left
+    let c0 = DVec3::new(10.8, -0.6, 0.0);
+    let move0 = DAffine3::from_translation(c0 + DVec3::new(4.0, 1.5, 0.0))
+        * DAffine3::from_mat3(DMat3::from_rotation_z(90f64.to_radians()))
+        * DAffine3::from_translation(-c0);
+    let move1 = DAffine3::from_translation(DVec3::new(0.0, -2.5, 0.0));
+    // the same boxes, moved, as axis-aligned boxes (a 90° yaw swaps the footprint's sides)
+    let moved = Case {
+        boxes: vec![
+            (DVec3::new(14.4, 0.1, 0.0), DVec3::new(15.2, 1.7, 1.2)),
+            (DVec3::new(18.0, -2.0, 0.0), DVec3::new(18.8, -1.2, 1.4)),
+            built.boxes[2],
+        ],
+    };
+    for (k, m) in [move0, move1].iter().enumerate() {
+        let (a, b) = built.boxes[k];
+        let (p, q) = (m.transform_point3(a), m.transform_point3(b));
+        let (ea, eb) = moved.boxes[k];
+        assert!((p.min(q) - ea).length() < 1e-9 && (p.max(q) - eb).length() < 1e-9);
+    }
+    let profiles = [low_beam(40000.0)];
+    let cfg = RenderConfig {
+        width: 320,
+        height: 180,
+        variant: Variant::Map2d,
+        ..Default::default()
+    };
+    let mut r =
+        Renderer::new(&ctx, cfg, &tris, &[GpuMaterial::lambert(0.3)], &profiles, 2).unwrap();
+    r.set_camera(driver_camera());
+    let lamps = vec![
+        lamp(DVec3::new(0.0, 0.6, 0.65), 1.0, 0.8, 0, 1.0),
+        lamp(DVec3::new(0.0, -0.6, 0.65), -2.0, 0.8, 0, 1.0),
+    ];
+    r.set_lamps(&lamps).unwrap();
+    assert!(r.set_vehicle_transforms(&[DAffine3::IDENTITY; 65]).is_err());
+    for (case, transforms) in [(&built, vec![]), (&moved, vec![move0, move1])] {
+        r.set_vehicle_transforms(&transforms).unwrap();
+        let img = r.render_and_read().unwrap();
+        let (mut pairs, mut on_box) = (Vec::new(), [0usize; 3]);
+        for i in 0..img.illuminance_lx.len() {
+            let p = img.position_m[i];
+            if p[0].is_nan() {
+                continue;
+            }
+            let p = DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64);
+            for (k, (a, b)) in case.boxes.iter().enumerate() {
+                let g = DVec3::splat(0.01);
+                if p.cmpge(*a - g).all() && p.cmple(*b + g).all() && p.z > 0.05 {
+                    on_box[k] += 1;
+                }
+            }
+            let nn = img.normal[i];
+            let n = DVec3::new(nn[0] as f64, nn[1] as f64, nn[2] as f64);
+            let (e, edge) = case.cpu(&profiles, &lamps, p, n);
+            if !edge && e >= 1.0 {
+                pairs.push((img.illuminance_lx[i] as f64, e));
+            }
+        }
+        // every visible body pixel lies on a box of this case (moved ones where they moved to)
+        let body_px = img
+            .position_m
+            .iter()
+            .filter(|p| !p[0].is_nan() && p[2] > 0.05)
+            .count();
+        let (med, p99, n) = rel_stats(&pairs);
+        eprintln!(
+            "moved={}: body px {body_px}, on boxes {on_box:?}; median {med:.1e} p99 {p99:.1e} over {n} px",
+            !transforms.is_empty()
+        );
+        assert!(on_box.iter().all(|&c| c > 50), "{on_box:?}");
+        assert_eq!(on_box.iter().sum::<usize>(), body_px);
+        assert!(
+            n > 1000 && med < 0.01 && p99 < 0.05,
+            "median {med} p99 {p99} n {n}"
+        );
+    }
+}

@@ -14,6 +14,22 @@ struct Camera {
 
 @group(0) @binding(0) var<uniform> camera: Camera;
 
+// Rigid motion of each vehicle body since the renderer was built (`moved_from_built`,
+// Renderer::set_vehicle_transforms); identity for vehicles that did not move.
+struct VehicleMoves {
+    moved_from_built: array<mat4x4<f32>, 64>,
+}
+
+@group(0) @binding(1) var<uniform> vehicles: VehicleMoves;
+
+fn vehicle_motion(vehicle: u32) -> mat4x4<f32> {
+    if (vehicle < 64u) {
+        return vehicles.moved_from_built[vehicle];
+    }
+    return mat4x4<f32>(vec4<f32>(1.0, 0.0, 0.0, 0.0), vec4<f32>(0.0, 1.0, 0.0, 0.0),
+        vec4<f32>(0.0, 0.0, 1.0, 0.0), vec4<f32>(0.0, 0.0, 0.0, 1.0));
+}
+
 struct VsIn {
     @location(0) position: vec3<f32>,
     @location(1) material: u32,
@@ -33,13 +49,15 @@ struct VsOut {
 @vertex
 fn vs_main(v: VsIn) -> VsOut {
     var o: VsOut;
-    o.clip = camera.clip_from_world * vec4<f32>(v.position, 1.0);
+    let m = vehicle_motion(v.vehicle);
+    let world = (m * vec4<f32>(v.position, 1.0)).xyz;
+    o.clip = camera.clip_from_world * vec4<f32>(world, 1.0);
     if (v.vehicle != 0xffffffffu && v.vehicle == camera.hidden_vehicle.x) {
         o.clip = vec4<f32>(2.0, 2.0, 2.0, 1.0); // all three vertices outside the clip volume: culled
     }
-    o.world = v.position;
-    o.normal = v.normal;
-    o.face_normal = v.face_normal;
+    o.world = world;
+    o.normal = (m * vec4<f32>(v.normal, 0.0)).xyz;
+    o.face_normal = (m * vec4<f32>(v.face_normal, 0.0)).xyz;
     o.material = v.material;
     return o;
 }

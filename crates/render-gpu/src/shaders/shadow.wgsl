@@ -10,10 +10,21 @@ struct ShadowView {
 
 @group(0) @binding(0) var<uniform> view: ShadowView;
 
+// As gbuffer.wgsl: each vehicle body's rigid motion since the renderer was built.
+struct VehicleMoves {
+    moved_from_built: array<mat4x4<f32>, 64>,
+}
+
+@group(0) @binding(1) var<uniform> vehicles: VehicleMoves;
+
 @vertex
 fn vs_main(@location(0) position: vec3<f32>, @location(1) vehicle: u32) -> @builtin(position) vec4<f32> {
     if (vehicle != 0xffffffffu && vehicle == view.skip_vehicle) {
         return vec4<f32>(2.0, 2.0, 2.0, 1.0); // every vertex outside the clip volume: culled
     }
-    return view.clip_from_world * vec4<f32>(position, 1.0);
+    var world = vec4<f32>(position, 1.0);
+    if (vehicle < 64u) {
+        world = vehicles.moved_from_built[vehicle] * world;
+    }
+    return view.clip_from_world * world;
 }
