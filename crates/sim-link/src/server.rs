@@ -220,21 +220,23 @@ impl Server {
         !self.pending.is_empty()
     }
 
-    /// Waits up to `wait` for a datagram, then drains what is queued (bounded). Returns the number
-    /// of datagrams handled.
+    /// Waits up to `wait` for a datagram, then drains what is queued (bounded). A zero `wait` never
+    /// blocks: it only drains what has already arrived. Returns the number of datagrams handled.
     pub fn receive(&mut self, wait: Duration) -> io::Result<usize> {
         let mut handled = 0;
-        self.socket.set_nonblocking(false)?;
-        self.socket
-            .set_read_timeout(Some(wait.max(Duration::from_micros(100))))?;
-        match self.socket.recv_from(&mut self.buf) {
-            Ok((n, from)) => {
-                self.handle_datagram(n, from, Instant::now())?;
-                handled += 1;
+        if !wait.is_zero() {
+            self.socket.set_nonblocking(false)?;
+            self.socket
+                .set_read_timeout(Some(wait.max(Duration::from_micros(100))))?;
+            match self.socket.recv_from(&mut self.buf) {
+                Ok((n, from)) => {
+                    self.handle_datagram(n, from, Instant::now())?;
+                    handled += 1;
+                }
+                Err(e) if is_timeout(&e) => return Ok(0),
+                Err(e) if e.kind() == io::ErrorKind::ConnectionRefused => {} // ICMP from an old ack
+                Err(e) => return Err(e),
             }
-            Err(e) if is_timeout(&e) => return Ok(0),
-            Err(e) if e.kind() == io::ErrorKind::ConnectionRefused => {} // ICMP from an old ack
-            Err(e) => return Err(e),
         }
         self.socket.set_nonblocking(true)?;
         while handled < self.config.max_drain {
@@ -366,6 +368,108 @@ pub struct ServeOptions {
     pub stop: Option<Arc<AtomicBool>>,
 }
 
+/// The serve loop's state between turns: when the next free-running frame is due and when the
+/// loop started. Shared by the blocking [`serve`] (headless) and event-loop drivers (a window
+/// calls [`ServeLoop::turn`] with a zero wait from its event loop, so it never blocks on the
+/// network).
+#[derive(Clone, Debug)]
+pub struct ServeLoop {
+    options: ServeOptions,
+    start: Instant,
+    next_frame: Instant,
+}
+
+/// What one [`ServeLoop::turn`] did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Turn {
+    /// Datagrams handled.
+    pub datagrams: usize,
+    /// Whether a frame was rendered (successfully or not).
+    pub rendered: bool,
+}
+
+impl ServeLoop {
+    /// Longest single wait of [`serve`], so stop flags and staleness are looked at often.
+    pub const MAX_WAIT: Duration = Duration::from_millis(20);
+
+    pub fn new(options: ServeOptions) -> Self {
+        let start = Instant::now();
+        Self {
+            options,
+            start,
+            next_frame: start,
+        }
+    }
+
+    pub fn options(&self) -> &ServeOptions {
+        &self.options
+    }
+
+    /// Whether a stop condition holds (stop flag, duration, frame count).
+    pub fn should_stop(&self, server: &Server) -> bool {
+        self.options
+            .stop
+            .as_ref()
+            .is_some_and(|s| s.load(Ordering::Relaxed))
+            || self
+                .options
+                .max_duration
+                .is_some_and(|d| self.start.elapsed() >= d)
+            || self
+                .options
+                .max_frames
+                .is_some_and(|n| server.frames_rendered() >= n)
+    }
+
+    /// When the next free-running frame is due (`None` in lock-step).
+    pub fn next_frame_due(&self) -> Option<Instant> {
+        self.options.frame_interval.map(|_| self.next_frame)
+    }
+
+    /// One turn: receive (waiting at most `max_wait`, and never past the next due frame; a zero
+    /// wait only drains what has already arrived), report a staleness change, and render if a
+    /// free-running frame is due or a frame was requested.
+    pub fn turn(
+        &mut self,
+        server: &mut Server,
+        sink: &mut dyn FrameSink,
+        cave: Option<&Cave>,
+        max_wait: Duration,
+        on_event: &mut dyn FnMut(ServeEvent),
+    ) -> io::Result<Turn> {
+        let mut turn = Turn::default();
+        let now = Instant::now();
+        let wait = match self.options.frame_interval {
+            Some(_) => self.next_frame.saturating_duration_since(now).min(max_wait),
+            None => max_wait,
+        };
+        if !server.frame_requested() {
+            turn.datagrams = server.receive(wait)?;
+        }
+        let now = Instant::now();
+        if let Some(s) = server.receiver.poll_staleness(now) {
+            on_event(ServeEvent::Staleness(s));
+        }
+        let due = self.options.frame_interval.is_some() && now >= self.next_frame;
+        if due || server.frame_requested() {
+            turn.rendered = true;
+            match server.render(sink, cave) {
+                Ok(r) => on_event(ServeEvent::Frame(r)),
+                Err(e) => on_event(ServeEvent::SinkError(e.to_string())),
+            }
+            if let Some(iv) = self.options.frame_interval
+                && due
+            {
+                self.next_frame += iv;
+                if self.next_frame < now {
+                    self.next_frame = now + iv; // fell behind: do not try to catch up
+                }
+            }
+        }
+        Ok(turn)
+    }
+}
+
 /// Runs the serve loop until a stop condition; frame and staleness events go to `on_event`.
 pub fn serve(
     server: &mut Server,
@@ -374,50 +478,9 @@ pub fn serve(
     options: &ServeOptions,
     on_event: &mut dyn FnMut(ServeEvent),
 ) -> io::Result<()> {
-    let start = Instant::now();
-    let mut next_frame = start;
-    /// Longest single wait, so stop flags and staleness are looked at often.
-    const MAX_WAIT: Duration = Duration::from_millis(20);
-    loop {
-        let now = Instant::now();
-        if options
-            .stop
-            .as_ref()
-            .is_some_and(|s| s.load(Ordering::Relaxed))
-            || options
-                .max_duration
-                .is_some_and(|d| now.duration_since(start) >= d)
-            || options
-                .max_frames
-                .is_some_and(|n| server.frames_rendered() >= n)
-        {
-            return Ok(());
-        }
-        let wait = match options.frame_interval {
-            Some(_) => next_frame.saturating_duration_since(now).min(MAX_WAIT),
-            None => MAX_WAIT,
-        };
-        if !server.frame_requested() {
-            server.receive(wait)?;
-        }
-        let now = Instant::now();
-        if let Some(s) = server.receiver.poll_staleness(now) {
-            on_event(ServeEvent::Staleness(s));
-        }
-        let due = options.frame_interval.is_some_and(|_| now >= next_frame);
-        if due || server.frame_requested() {
-            match server.render(sink, cave) {
-                Ok(r) => on_event(ServeEvent::Frame(r)),
-                Err(e) => on_event(ServeEvent::SinkError(e.to_string())),
-            }
-            if let Some(iv) = options.frame_interval
-                && due
-            {
-                next_frame += iv;
-                if next_frame < now {
-                    next_frame = now + iv; // fell behind: do not try to catch up
-                }
-            }
-        }
+    let mut lp = ServeLoop::new(options.clone());
+    while !lp.should_stop(server) {
+        lp.turn(server, sink, cave, ServeLoop::MAX_WAIT, on_event)?;
     }
+    Ok(())
 }

@@ -258,6 +258,8 @@ pub struct Engine {
     pub shadows: bool,
     renderer: Renderer,
     profile_of: Vec<usize>,
+    /// Each vehicle's `world_from_vehicle` when the renderer was built (its geometry is there).
+    built_world_from_vehicle: Vec<glam::DMat4>,
     pub adapter_name: String,
     pub timing_on: bool,
     pub last: Option<FrameImages>,
@@ -300,6 +302,27 @@ fn build_renderer(
         input.lamps.len(),
     )?;
     Ok((r, profile_of))
+}
+
+/// Each vehicle's `world_from_vehicle` now (the pose a renderer built from `scene` has).
+pub fn built_poses(scene: &Scene) -> Vec<glam::DMat4> {
+    scene
+        .vehicles
+        .iter()
+        .map(|v| v.world_from_vehicle)
+        .collect()
+}
+
+/// Rigid motion of each vehicle's body since the renderer was built,
+/// `world_from_vehicle_now · world_from_vehicle_built⁻¹` (index = scene vehicle, the triangles'
+/// vehicle id), for [`Renderer::set_vehicle_transforms`].
+pub fn moved_from_built(built: &[glam::DMat4], scene: &Scene) -> Vec<glam::DAffine3> {
+    scene
+        .vehicles
+        .iter()
+        .zip(built)
+        .map(|(v, b)| glam::DAffine3::from_mat4(v.world_from_vehicle * b.inverse()))
+        .collect()
 }
 
 impl Engine {
@@ -377,6 +400,7 @@ impl Engine {
             shadows: true,
             renderer,
             profile_of,
+            built_world_from_vehicle: built_poses(&scene),
             adapter_name: ctx.adapter_name.clone(),
             timing_on,
             last: None,
@@ -406,6 +430,7 @@ impl Engine {
         r.set_environment(self.scene.environment);
         self.renderer = r;
         self.profile_of = p;
+        self.built_world_from_vehicle = built_poses(&self.scene);
         Ok(())
     }
 
@@ -521,9 +546,9 @@ impl Engine {
                 Camera::look(self.free.eye_m, self.free.forward(), DVec3::Z, 60.0, w, h)
             }
         };
-        // The renderer's geometry is built once: the own car's body stays where the scene put
-        // it, so it is hidden once the car moves (the lamps and views do move).
-        if ego.is_some() {
+        // From the driver's seat and the lamps' centres the own body would only occlude: hide
+        // it there. Outside views see it, moved with the car (`set_vehicle_transforms`).
+        if matches!(self.mode, CameraMode::Driver | CameraMode::Screen25m) {
             cam.hidden_vehicle = ego;
         }
         cam
@@ -552,6 +577,10 @@ impl Engine {
             .map(|(l, p)| render_gpu::scene_input::lamp_state(l, *p))
             .collect();
         self.renderer.set_lamps(&lamps)?;
+        self.renderer.set_vehicle_transforms(&moved_from_built(
+            &self.built_world_from_vehicle,
+            &self.scene,
+        ))?;
         self.renderer.set_camera(self.camera());
         let t0 = Instant::now();
         let img = self.renderer.render_and_read()?;

@@ -9,6 +9,13 @@ pub mod app;
 pub mod drive;
 pub mod engine;
 pub mod panel;
+pub mod window;
 
 pub use app::{ViewerOptions, run, run_offscreen};
 pub use engine::{CameraMode, Engine, EngineOptions};
+
+// The window stack, re-exported so users of [`window`] (`nightdrive serve --window`) build
+// against the very versions the viewer does.
+pub use egui;
+pub use wgpu;
+pub use winit;

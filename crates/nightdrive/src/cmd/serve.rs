@@ -20,9 +20,11 @@ use scene::{Euler, Scene, VehicleId};
 use sim_link::cave::{Cave, WallOutput, WallView};
 use sim_link::receiver::{Pose, ReceiverConfig, SimState, Staleness, VehicleState};
 use sim_link::server::{
-    self, FrameInput, FrameOutput, FrameSink, ServeEvent, ServeOptions, Server, ServerConfig,
-    SinkError,
+    self, FrameInput, FrameOutput, FrameSink, ServeEvent, ServeLoop, ServeOptions, Server,
+    ServerConfig, SinkError,
 };
+
+mod window;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -34,9 +36,18 @@ pub struct Args {
     /// Render off-screen (the default; no display needed)
     #[arg(long, conflicts_with = "window")]
     pub headless: bool,
-    /// Show the frames in a window (not available yet: use --headless)
+    /// Show the frames in a window (one per `window` wall with --walls; `images` walls are
+    /// written as in headless mode). Esc or closing a window ends serve
     #[arg(long)]
     pub window: bool,
+    /// With --window --walls: open `window` walls as ordinary windows instead of full screen on
+    /// their monitor
+    #[arg(long, requires = "window")]
+    pub windowed: bool,
+    /// With --window: save what the first window shows as PNG when serve ends, or after every
+    /// frame when FILE contains `{frame}` (the zero-padded frame index of the frame acks)
+    #[arg(long, value_name = "FILE", requires = "window")]
+    pub screenshot: Option<PathBuf>,
     /// CAVE walls file (examples/cave/): one off-axis view per wall from the tracked eye
     #[arg(long, value_name = "CAVE.toml")]
     pub walls: Option<PathBuf>,
@@ -72,7 +83,7 @@ pub struct Args {
     #[arg(long)]
     pub save_frames: bool,
     /// Stop after this many frames
-    #[arg(long)]
+    #[arg(long, visible_alias = "frames")]
     pub max_frames: Option<u64>,
     /// Stop after this many seconds
     #[arg(long)]
@@ -91,10 +102,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 
 /// [`run`] with an external stop flag (tests, embedding).
 pub fn run_with_stop(args: Args, stop: Option<Arc<AtomicBool>>) -> anyhow::Result<ExitCode> {
-    if args.window {
-        bail!(
-            "--window is not available yet in `nightdrive serve` (the GPU renderer is headless so far); use --headless"
-        );
+    if args.window && args.renderer == "probe" {
+        bail!("--window needs the GPU renderer (--renderer auto or gpu), not the probe stand-in");
     }
     if let Some(fps) = args.fps {
         if !(fps.is_finite() && fps > 0.0 && fps <= 1000.0) {
@@ -121,7 +130,12 @@ pub fn run_with_stop(args: Args, stop: Option<Arc<AtomicBool>>) -> anyhow::Resul
     }
     let rig = SceneRig::new(scene, args.vehicle.as_deref())?;
     let own_pose = rig.own_scene_pose();
-    let mut sink: Box<dyn FrameSink> = make_sink(&args, rig, cave.as_ref())?;
+    // The window's sink needs the window's device: it is made once the window is open.
+    let (mut sink, window_rig): (Option<Box<dyn FrameSink>>, _) = if args.window {
+        (None, Some(rig))
+    } else {
+        (Some(make_sink(&args, rig, cave.as_ref())?), None)
+    };
 
     let config = ServerConfig {
         receiver: ReceiverConfig {
@@ -157,35 +171,25 @@ pub fn run_with_stop(args: Args, stop: Option<Arc<AtomicBool>>) -> anyhow::Resul
         max_duration: args.duration_s.map(|s| Duration::from_secs_f64(s.max(0.0))),
         stop,
     };
-    let quiet = args.quiet;
-    let mut sink_errors = 0u64;
-    server::serve(
-        &mut server,
-        sink.as_mut(),
-        cave.as_ref(),
-        &options,
-        &mut |e| match e {
-            ServeEvent::Staleness(Staleness::BecameStale { silent }) => {
-                eprintln!(
-                    "warning: no good packet for {} ms: holding the last good state",
-                    silent.as_millis()
-                )
-            }
-            ServeEvent::Staleness(Staleness::Recovered) => {
-                if !quiet {
-                    eprintln!("packets arrive again")
-                }
-            }
-            ServeEvent::Frame(_) => {}
-            ServeEvent::SinkError(msg) => {
-                sink_errors += 1;
-                if sink_errors <= 5 {
-                    eprintln!("warning: frame failed: {msg}");
-                }
-            }
-        },
-    )
-    .context("serve loop")?;
+    let mut events = EventLog::new(args.quiet);
+    match (sink.as_mut(), window_rig) {
+        (Some(sink), _) => server::serve(
+            &mut server,
+            sink.as_mut(),
+            cave.as_ref(),
+            &options,
+            &mut |e| events.handle(e),
+        )
+        .context("serve loop")?,
+        (None, rig) => window::run(
+            &args,
+            rig.context("the scene for the window")?,
+            cave.as_ref(),
+            &mut server,
+            ServeLoop::new(options),
+            &mut events,
+        )?,
+    }
 
     let summary = summary_json(&server);
     eprintln!("{}", summary_text(&server));
@@ -194,6 +198,49 @@ pub fn run_with_stop(args: Args, stop: Option<Arc<AtomicBool>>) -> anyhow::Resul
         crate::cmd::util::write_atomic(path, text.as_bytes())?;
     }
     Ok(ExitCode::SUCCESS)
+}
+
+/// Prints what the serve loop reports (staleness changes, the first frame errors) and keeps what
+/// the window overlay shows; shared by the headless loop and the window.
+struct EventLog {
+    quiet: bool,
+    sink_errors: u64,
+    stale: bool,
+}
+
+impl EventLog {
+    fn new(quiet: bool) -> Self {
+        Self {
+            quiet,
+            sink_errors: 0,
+            stale: false,
+        }
+    }
+
+    fn handle(&mut self, e: ServeEvent) {
+        match e {
+            ServeEvent::Staleness(Staleness::BecameStale { silent }) => {
+                self.stale = true;
+                eprintln!(
+                    "warning: no good packet for {} ms: holding the last good state",
+                    silent.as_millis()
+                )
+            }
+            ServeEvent::Staleness(Staleness::Recovered) => {
+                self.stale = false;
+                if !self.quiet {
+                    eprintln!("packets arrive again")
+                }
+            }
+            ServeEvent::Frame(_) => {}
+            ServeEvent::SinkError(msg) => {
+                self.sink_errors += 1;
+                if self.sink_errors <= 5 {
+                    eprintln!("warning: frame failed: {msg}");
+                }
+            }
+        }
+    }
 }
 
 fn summary_text(server: &Server) -> String {
@@ -441,6 +488,8 @@ struct GpuView {
 
 struct GpuSink {
     rig: SceneRig,
+    /// Each vehicle's pose when the renderers were built (their bodies' geometry is there).
+    built_world_from_vehicle: Vec<glam::DMat4>,
     profile_of: Vec<usize>,
     views: Vec<GpuView>,
     single_view: Option<usize>,
@@ -483,11 +532,11 @@ fn wall_mapping(
 
 impl GpuSink {
     fn new(rig: SceneRig, args: &Args, cave: Option<&Cave>) -> anyhow::Result<Self> {
-        Self::with_context(render_gpu::GpuContext::new()?, rig, args, cave)
+        Self::with_context(&render_gpu::GpuContext::new()?, rig, args, cave)
     }
 
     fn with_context(
-        ctx: render_gpu::GpuContext,
+        ctx: &render_gpu::GpuContext,
         rig: SceneRig,
         args: &Args,
         cave: Option<&Cave>,
@@ -505,7 +554,7 @@ impl GpuSink {
                 ..Default::default()
             };
             Ok(render_gpu::Renderer::new(
-                &ctx,
+                ctx,
                 cfg,
                 &input.triangles,
                 &input.materials,
@@ -570,6 +619,7 @@ impl GpuSink {
             }
         }
         Ok(GpuSink {
+            built_world_from_vehicle: viewer::engine::built_poses(&rig.scene),
             rig,
             profile_of,
             views,
@@ -623,6 +673,9 @@ impl FrameSink for GpuSink {
             .zip(&self.profile_of)
             .map(|(l, p)| render_gpu::scene_input::lamp_state(l, *p))
             .collect();
+        // Vehicle bodies follow their received poses.
+        let moved =
+            viewer::engine::moved_from_built(&self.built_world_from_vehicle, &self.rig.scene);
         let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
         let mut kept = Vec::new();
         for (i, view) in self.views.iter_mut().enumerate() {
@@ -636,6 +689,7 @@ impl FrameSink for GpuSink {
                 (None, None) => return Err("no view for a wall".into()),
             };
             view.renderer.set_lamps(&lamps)?;
+            view.renderer.set_vehicle_transforms(&moved)?;
             view.renderer.set_camera(camera);
             view.renderer.set_display(view.display);
             let img = view.renderer.render_and_read()?;
@@ -691,6 +745,8 @@ mod tests {
             listen,
             headless: true,
             window: false,
+            windowed: false,
+            screenshot: None,
             walls: None,
             record: None,
             renderer: "probe".into(),
@@ -799,7 +855,7 @@ mod tests {
         }
         let mut a = args(free_addr());
         a.renderer = "gpu".into();
-        let mut sink = GpuSink::with_context(ctx, rig, &a, Some(&cave)).unwrap();
+        let mut sink = GpuSink::with_context(&ctx, rig, &a, Some(&cave)).unwrap();
         sink.keep_images = true;
         let mut state = SimState::default();
         state.eye = Some(sim_link::receiver::Eye {
