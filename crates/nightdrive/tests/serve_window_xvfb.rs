@@ -470,3 +470,56 @@ output = { kind = "images", path = "out/right-{frame}.png" }
     let img = colorimetry::image_io::read_png8(&last).expect("the final screenshot");
     assert_eq!((img.width, img.height), (160, 120));
 }
+
+/// Esc in the window ends serve with exit 0 and the final screenshot (keys typed with xdotool
+/// through the XTEST extension; skipped without xdotool, which CI need not have).
+#[test]
+fn serve_window_ends_on_escape() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let Some(xdotool) = on_path("xdotool") else {
+        eprintln!("\n!!!!!!!! SKIPPING serve_window_ends_on_escape: xdotool is not installed.\n");
+        return;
+    };
+    let Some((_x, display, dir, xdg)) = setup() else {
+        return;
+    };
+    let last = dir.path().join("last.png");
+    let args: Vec<String> = [
+        scene(),
+        "--window".into(),
+        "--listen".into(),
+        free_addr().to_string(),
+        "--size".into(),
+        "160x90".into(),
+        "--fps".into(),
+        "5".into(),
+        "--duration-s".into(),
+        "100".into(),
+        "--screenshot".into(),
+        last.display().to_string(),
+    ]
+    .into();
+    let mut serve = Serve::start(display, &xdg, &args);
+    serve.wait_for("serve --window:", Duration::from_secs(60));
+    let xdo = |args: &[&str]| {
+        let out = Command::new(&xdotool)
+            .args(args)
+            .env("DISPLAY", format!(":{display}"))
+            .output()
+            .expect("running xdotool");
+        assert!(out.status.success(), "xdotool {args:?}: {out:?}");
+        String::from_utf8_lossy(&out.stdout).trim().to_string()
+    };
+    let id = xdo(&["search", "--sync", "--name", "nightdrive serve"]);
+    let id = id.lines().next().unwrap().to_string();
+    xdo(&["windowfocus", "--sync", &id]);
+    xdo(&["key", "Escape"]);
+    let (status, stderr) = serve.finish(Duration::from_secs(30));
+    eprintln!("nightdrive serve stderr:\n{stderr}");
+    assert!(
+        status.success(),
+        "serve --window exited with {status} after Esc"
+    );
+    let img = colorimetry::image_io::read_png8(&last).expect("the final screenshot");
+    assert_eq!((img.width, img.height), (160, 90));
+}

@@ -659,3 +659,44 @@ impl Engine {
         self.free.pitch_rad = (self.free.pitch_rad + pitch).clamp(-1.5, 1.5);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The motion handed to the renderer carries the body as built onto the body posed anew
+    /// (the scene's vehicle-frame meshes placed by the new `world_from_vehicle`).
+    #[test]
+    fn moved_from_built_carries_the_built_body_to_the_new_pose() {
+        let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("../../examples/scenes/country-road.toml");
+        let mut scene = scene::load(&path).unwrap();
+        let built = built_poses(&scene);
+        let ego = scene.vehicle_by_name("ego").unwrap();
+        let mesh = scene.vehicles[ego].body_meshes[0];
+        let built_world: Vec<DVec3> = scene.meshes[mesh].positions_m.clone();
+        let mut pose = scene.vehicles[ego].pose;
+        pose.position_m += DVec3::new(37.0, 2.5, 0.3);
+        pose.attitude = scene::Euler::from_deg(25.0, 1.5, -2.0);
+        pose.dynamic_pitch_rad = 0.01;
+        scene.set_vehicle_pose(ego, pose);
+        let moved = moved_from_built(&built, &scene);
+        assert_eq!(moved.len(), scene.vehicles.len());
+        let now = pose.world_from_vehicle();
+        for (p_built, p_local) in built_world
+            .iter()
+            .zip(&scene.vehicles[ego].body_local[0].positions_m)
+        {
+            let expected = now.transform_point3(*p_local);
+            let got = moved[ego].transform_point3(*p_built);
+            assert!((got - expected).length() < 1e-9, "{got} vs {expected}");
+        }
+        // The vehicles that did not move keep the identity.
+        for (v, m) in moved.iter().enumerate().filter(|(v, _)| *v != ego) {
+            assert!(
+                m.abs_diff_eq(glam::DAffine3::IDENTITY, 1e-12),
+                "vehicle {v}"
+            );
+        }
+    }
+}

@@ -835,6 +835,83 @@ mod tests {
         assert!((p1 - p0 - DVec3::new(100.0, 0.0, 0.0)).length() < 1e-9);
     }
 
+    /// Vehicle bodies follow their received poses on the GPU path: the oncoming car (protocol
+    /// id 1) sent to 8 m ahead of the own car, facing it, is hit by the driver view's pixels
+    /// there (rendered surface points inside its body's bounding box in the new pose), and no
+    /// pixel sees it at its old place 100 m ahead any more.
+    #[test]
+    fn vehicle_bodies_follow_received_poses() {
+        let Some(ctx) = render_gpu::test_context() else {
+            return;
+        };
+        let scene = scene::load(&scene_path()).unwrap();
+        let rig = SceneRig::new(scene, None).unwrap();
+        let other = rig.vehicle_of_id[1];
+        // The body's bounds in its vehicle frame (2 cm slack for f32 positions).
+        let v = &rig.scene.vehicles[other];
+        let pts = v
+            .body_local
+            .iter()
+            .flat_map(|m| m.positions_m.iter().copied());
+        let (lo, hi) = pts.fold(
+            (DVec3::splat(f64::MAX), DVec3::splat(f64::MIN)),
+            |(a, b), p| (a.min(p), b.max(p)),
+        );
+        let (lo, hi) = (lo - 0.02, hi + 0.02);
+        assert!(hi.x - lo.x > 2.0, "a car-sized body");
+        let old_vehicle_from_world = v.world_from_vehicle.inverse();
+        let own = rig.base_pose[rig.own].position_m;
+        let mut a = args(free_addr());
+        a.renderer = "gpu".into();
+        a.size = "128x72".into();
+        let mut sink = GpuSink::with_context(&ctx, rig, &a, None).unwrap();
+        sink.keep_images = true;
+        let count_in = |sink: &GpuSink, vehicle_from_world: glam::DMat4| {
+            let img = &sink.last_images[0];
+            img.position_m
+                .iter()
+                .filter(|p| p.iter().all(|c| c.is_finite()))
+                .map(|p| vehicle_from_world.transform_point3(DVec3::from_array(p.map(f64::from))))
+                .filter(|q| q.cmpge(lo).all() && q.cmple(hi).all())
+                .count()
+        };
+        let mut state = SimState::default();
+        let render = |sink: &mut GpuSink, state: &SimState| {
+            sink.render(&FrameInput {
+                frame_index: 0,
+                state,
+                views: &[],
+            })
+            .unwrap();
+        };
+        render(&mut sink, &state);
+        let before_old = count_in(&sink, old_vehicle_from_world);
+        assert!(before_old > 0, "the oncoming car is seen 100 m ahead");
+        let pose = Pose {
+            position_m: own + DVec3::new(8.0, 0.0, 0.0),
+            yaw_deg: 180.0,
+            ..Default::default()
+        };
+        state.others.insert(
+            1,
+            VehicleState {
+                pose: Some(pose),
+                ..Default::default()
+            },
+        );
+        render(&mut sink, &state);
+        let new_vehicle_from_world = scene_pose(&pose).world_from_vehicle().inverse();
+        let (after_new, after_old) = (
+            count_in(&sink, new_vehicle_from_world),
+            count_in(&sink, old_vehicle_from_world),
+        );
+        eprintln!(
+            "pixels on the oncoming car: {before_old} at 100 m before; {after_new} at 8 m, {after_old} at 100 m after"
+        );
+        assert!(after_new > 50, "only {after_new} pixels see the moved body");
+        assert_eq!(after_old, 0, "the body left its old place");
+    }
+
     /// A three-wall CAVE renders one scene from one eye (GPU; lavapipe in CI): every pixel's
     /// rendered surface point lies on the world ray from the eye through that pixel's physical
     /// place on its wall, and across the left/front edge neighbouring pixels see neighbouring

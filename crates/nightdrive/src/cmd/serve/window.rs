@@ -61,6 +61,15 @@ pub(super) fn run(
         done: false,
     };
     event_loop.run_app(&mut app).context("window event loop")?;
+    if let Some(s) = app.live.as_ref().filter(|s| s.frames > 0) {
+        let n = s.frames as f64;
+        eprintln!(
+            "window: {} frames; per frame: render + read-back {:.1} ms, upload + overlay + present {:.1} ms (CPU wall, mean)",
+            s.frames,
+            1e3 * s.render_s / n,
+            1e3 * s.present_s / n
+        );
+    }
     match app.error.take() {
         Some(e) => Err(e),
         None => Ok(()),
@@ -100,6 +109,9 @@ struct WindowSink {
     screenshot: Option<PathBuf>,
     /// The surface cannot be copied out: screenshots are the rendered image instead.
     warned_capture: bool,
+    /// Summed wall time of rendering + read-back, and of upload + egui + present (s).
+    render_s: f64,
+    present_s: f64,
 }
 
 impl WindowSink {
@@ -238,7 +250,10 @@ impl WindowSink {
 
 impl FrameSink for WindowSink {
     fn render(&mut self, input: &FrameInput<'_>) -> Result<FrameOutput, SinkError> {
+        let t0 = Instant::now();
         let out = self.gpu.render(input)?;
+        let t1 = Instant::now();
+        self.render_s += (t1 - t0).as_secs_f64();
         for s in &mut self.shown {
             let img = self
                 .gpu
@@ -272,6 +287,7 @@ impl FrameSink for WindowSink {
             }
         }
         self.last_draw = Instant::now();
+        self.present_s += (self.last_draw - t1).as_secs_f64();
         Ok(out)
     }
 }
@@ -413,6 +429,8 @@ impl App<'_> {
             last_draw: now,
             screenshot: self.args.screenshot.clone(),
             warned_capture: false,
+            render_s: 0.0,
+            present_s: 0.0,
         };
         sink.status.lockstep = self.args.fps.is_none();
         sink.redraw_all()?;
