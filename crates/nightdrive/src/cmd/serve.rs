@@ -5,7 +5,7 @@
 //! renderer) and the renderers: it applies the received state to the `scene` (poses, lamp on/dim/
 //! aim) and renders through [`sim_link::server::FrameSink`] with the GPU renderer, or with a
 //! deterministic probe-point stand-in (illuminance at road points, no image) when asked or when no
-//! GPU adapter exists.
+//! GPU adapter exists. `--window` shows the frames in windows ([`window`]), with the same serve loop.
 
 use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
