@@ -105,10 +105,10 @@ pub fn run_with_stop(args: Args, stop: Option<Arc<AtomicBool>>) -> anyhow::Resul
     if args.window && args.renderer == "probe" {
         bail!("--window needs the GPU renderer (--renderer auto or gpu), not the probe stand-in");
     }
-    if let Some(fps) = args.fps {
-        if !(fps.is_finite() && fps > 0.0 && fps <= 1000.0) {
-            bail!("--fps {fps}: expected a rate in (0, 1000]");
-        }
+    if let Some(fps) = args.fps
+        && !(fps.is_finite() && fps > 0.0 && fps <= 1000.0)
+    {
+        bail!("--fps {fps}: expected a rate in (0, 1000]");
     }
     if !(args.wall_scale.is_finite() && args.wall_scale > 0.0 && args.wall_scale <= 4.0) {
         bail!(
@@ -934,11 +934,13 @@ mod tests {
         a.renderer = "gpu".into();
         let mut sink = GpuSink::with_context(&ctx, rig, &a, Some(&cave)).unwrap();
         sink.keep_images = true;
-        let mut state = SimState::default();
-        state.eye = Some(sim_link::receiver::Eye {
-            frame: sim_link::protocol::EyeFrame::Vehicle,
-            position_m: DVec3::new(-1.4, 0.2, 1.3),
-        });
+        let state = SimState {
+            eye: Some(sim_link::receiver::Eye {
+                frame: sim_link::protocol::EyeFrame::Vehicle,
+                position_m: DVec3::new(-1.4, 0.2, 1.3),
+            }),
+            ..Default::default()
+        };
         let views = cave.views(&pose, state.eye.as_ref());
         sink.render(&FrameInput {
             frame_index: 0,

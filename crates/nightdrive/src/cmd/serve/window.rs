@@ -304,11 +304,11 @@ struct App<'a> {
     done: bool,
 }
 
-/// Which views get a window: `(view index, label, size px, monitor)`.
-fn planned_windows(
-    args: &Args,
-    cave: Option<&Cave>,
-) -> anyhow::Result<Vec<(usize, String, [u32; 2], Option<u32>)>> {
+/// A window to open: `(view index, label, size px, full screen on this monitor)`.
+type Planned = (usize, String, [u32; 2], Option<u32>);
+
+/// Which views get a window.
+fn planned_windows(args: &Args, cave: Option<&Cave>) -> anyhow::Result<Vec<Planned>> {
     match cave {
         None => {
             let [w, h] =
