@@ -699,4 +699,68 @@ mod tests {
             );
         }
     }
+
+    /// Pixels whose rendered surface point lies in vehicle `v`'s body bounding box at its
+    /// current pose (2 cm slack for f32 positions).
+    fn pixels_on_body(e: &Engine, v: usize) -> usize {
+        let veh = &e.scene.vehicles[v];
+        let pts = veh
+            .body_local
+            .iter()
+            .flat_map(|m| m.positions_m.iter().copied());
+        let (lo, hi) = pts.fold(
+            (DVec3::splat(f64::MAX), DVec3::splat(f64::MIN)),
+            |(a, b), p| (a.min(p), b.max(p)),
+        );
+        let (lo, hi) = (lo - 0.02, hi + 0.02);
+        let vehicle_from_world = veh.world_from_vehicle.inverse();
+        e.last
+            .as_ref()
+            .unwrap()
+            .position_m
+            .iter()
+            .filter(|p| p.iter().all(|c| c.is_finite()))
+            .map(|p| vehicle_from_world.transform_point3(DVec3::from_array(p.map(f64::from))))
+            .filter(|q| q.cmpge(lo).all() && q.cmple(hi).all())
+            .count()
+    }
+
+    /// The chase camera sees the own car's body where the car is now, 30 m from where the
+    /// renderer was built (GPU; lavapipe in CI); the driver's view never sees it.
+    #[test]
+    fn chase_view_shows_the_driven_body_where_it_is() {
+        let Some(ctx) = render_gpu::test_context() else {
+            return;
+        };
+        let opts = EngineOptions {
+            scene_path: PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+                .join("../../examples/scenes/country-road.toml"),
+            view: None,
+            variant: Variant::parse("map2d").unwrap(),
+            size: [160, 90],
+        };
+        let mut e = Engine::new(&ctx, opts).unwrap();
+        let ego = e.ego.unwrap();
+        e.mode = CameraMode::Chase;
+        e.frame(0.0).unwrap();
+        let at_start = pixels_on_body(&e, ego);
+        let x0 = e.scene.vehicles[ego].pose.position_m.x;
+        e.drive.xy_m.x += 30.0; // 30 m along the straight (heading +x)
+        e.frame(0.0).unwrap();
+        let dx = e.scene.vehicles[ego].pose.position_m.x - x0;
+        assert!((dx - 30.0).abs() < 1e-9, "the car moved {dx} m");
+        let moved = pixels_on_body(&e, ego);
+        e.mode = CameraMode::Driver;
+        e.frame(0.0).unwrap();
+        let driver = pixels_on_body(&e, ego);
+        eprintln!(
+            "own body pixels: chase {at_start} at start, {moved} after 30 m; driver {driver}"
+        );
+        assert!(
+            at_start > 100,
+            "the chase view sees the car ({at_start} px)"
+        );
+        assert!(moved > 100, "the body moved with the car ({moved} px)");
+        assert_eq!(driver, 0, "the driver's view hides the own body");
+    }
 }

@@ -32,7 +32,7 @@ use sim_link::server::{FrameInput, FrameOutput, FrameSink, ServeLoop, Server, Si
 
 /// Longest sleep of the event loop between two looks at the socket.
 const POLL: Duration = Duration::from_millis(1);
-/// The overlay is redrawn at least this often when no frame comes (counters, stale warning).
+/// Without frames, a changed overlay (counters, stale warning) is redrawn at most this often.
 const OVERLAY_REFRESH: Duration = Duration::from_millis(250);
 
 /// Runs the window(s) until a stop condition, Esc or a closed window.
@@ -86,7 +86,7 @@ struct Shown {
 }
 
 /// Counters shown in the overlay (copied from the server before each turn).
-#[derive(Clone, Default)]
+#[derive(Clone, Default, PartialEq)]
 struct Status {
     received: u64,
     applied: u64,
@@ -106,6 +106,8 @@ struct WindowSink {
     fps_frames: u32,
     fps_since: Instant,
     last_draw: Instant,
+    /// The status the windows show (redrawn without a frame only when it changed).
+    drawn_status: Status,
     screenshot: Option<PathBuf>,
     /// The surface cannot be copied out: screenshots are the rendered image instead.
     warned_capture: bool,
@@ -210,6 +212,7 @@ impl WindowSink {
             self.draw(i, false)?;
         }
         self.last_draw = Instant::now();
+        self.drawn_status = self.status.clone();
         Ok(())
     }
 
@@ -287,6 +290,7 @@ impl FrameSink for WindowSink {
             }
         }
         self.last_draw = Instant::now();
+        self.drawn_status = self.status.clone();
         self.present_s += (self.last_draw - t1).as_secs_f64();
         Ok(out)
     }
@@ -427,6 +431,7 @@ impl App<'_> {
             fps_frames: 0,
             fps_since: now,
             last_draw: now,
+            drawn_status: Status::default(),
             screenshot: self.args.screenshot.clone(),
             warned_capture: false,
             render_s: 0.0,
@@ -526,6 +531,7 @@ impl ApplicationHandler for App<'_> {
             Err(e) => return self.fail(el, anyhow!(e).context("serve loop")),
         };
         if !turn.rendered
+            && sink.status != sink.drawn_status
             && sink.last_draw.elapsed() >= OVERLAY_REFRESH
             && let Err(e) = sink.redraw_all()
         {
