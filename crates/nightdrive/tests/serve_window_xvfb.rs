@@ -391,8 +391,10 @@ fn serve_window_shows_the_lamps_and_poses_sent() {
     assert_eq!(stats["frames"], 4);
 }
 
-/// Two `window` walls open two windows (ordinary ones with --windowed); the `images` wall is
-/// written as in headless mode; the final screenshot is taken when serve ends.
+/// Two `window` walls open two windows: the front wall full screen on monitor 0 (Xvfb's one
+/// 1280×800 screen, the wall's 4:3 image pillar-boxed in it), the left wall asks for a monitor
+/// that does not exist and gets an ordinary window with a warning; the `images` wall is written
+/// as in headless mode; the final screenshot is taken when serve ends.
 #[test]
 fn serve_window_opens_one_window_per_window_wall() {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
@@ -439,7 +441,6 @@ output = { kind = "images", path = "out/right-{frame}.png" }
     let args: Vec<String> = [
         scene(),
         "--window".into(),
-        "--windowed".into(),
         "--walls".into(),
         walls.display().to_string(),
         "--save-frames".into(),
@@ -461,14 +462,21 @@ output = { kind = "images", path = "out/right-{frame}.png" }
     eprintln!("nightdrive serve stderr:\n{stderr}");
     assert!(status.success(), "serve --window exited with {status}");
     assert!(stderr.contains("2 windows"), "{stderr}");
+    assert!(
+        stderr.contains("wall \"left\" asks for monitor 1, the system has 1"),
+        "{stderr}"
+    );
     for f in 0..2 {
         let p = dir.path().join(format!("out/right-{f:06}.png"));
         let img = colorimetry::image_io::read_png8(&p).expect("the images wall is written");
         assert_eq!((img.width, img.height), (240, 120));
     }
-    // The first window (the front wall) at the end: lamps off, the road is dark.
+    // The first window (the front wall) at the end, full screen; the 160×120 image is scaled
+    // to 800 px high and centred, black bars left and right.
     let img = colorimetry::image_io::read_png8(&last).expect("the final screenshot");
-    assert_eq!((img.width, img.height), (160, 120));
+    assert_eq!((img.width, img.height), (1280, 800));
+    let bars = mean(&img, 0.0, 0.05, 0.5, 1.0).max(mean(&img, 0.95, 1.0, 0.5, 1.0));
+    assert!(bars < 0.5, "pillar-box bars are black ({bars})");
 }
 
 /// Esc in the window ends serve with exit 0 and the final screenshot (keys typed with xdotool

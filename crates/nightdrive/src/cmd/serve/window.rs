@@ -363,7 +363,12 @@ impl App<'_> {
             if let Some(m) = monitor {
                 match monitors.get(*m as usize) {
                     Some(handle) => {
+                        // Also placed and sized on the monitor, undecorated: without a window
+                        // manager (projector PCs, Xvfb) the full-screen request alone is ignored.
                         attrs = attrs
+                            .with_decorations(false)
+                            .with_position(handle.position())
+                            .with_inner_size(handle.size())
                             .with_fullscreen(Some(Fullscreen::Borderless(Some(handle.clone()))))
                     }
                     None => eprintln!(
