@@ -1,5 +1,6 @@
 //! The headless deferred renderer: shadow maps → G-buffer → lighting + display, with readback.
 
+use std::collections::HashMap;
 use std::num::NonZeroU64;
 
 use bytemuck::{Pod, Zeroable};
@@ -317,7 +318,11 @@ pub struct Renderer {
     profile_count: usize,
     gbuffer_pipeline: wgpu::RenderPipeline,
     shadow_pipeline: wgpu::RenderPipeline,
-    lighting_pipeline: wgpu::RenderPipeline,
+    /// The lighting pass, specialised per display setting (created when first needed).
+    lighting_pipelines: HashMap<DisplayKey, LightingPipelines>,
+    li_module: wgpu::ShaderModule,
+    li_layout: wgpu::PipelineLayout,
+    fixed: FixedSpecialisation,
     gbuffer_bind: wgpu::BindGroup,
     shadow_bind: wgpu::BindGroup,
     lighting_bind: wgpu::BindGroup,
@@ -334,6 +339,139 @@ pub struct Renderer {
     environment: scene::Environment,
     camera: Option<Camera>,
     lamps: Vec<LampState>,
+}
+
+/// Pipeline constants fixed when the renderer is built (lighting.wgsl / materials.wgsl overrides).
+#[derive(Clone, Copy, Debug)]
+struct FixedSpecialisation {
+    variant: u32,
+    shadows: bool,
+    /// Some material has a specular lobe (F0 > 0), retroreflection (R_L or R_A > 0), an
+    /// entrance-angle exponent (m ≠ 0).
+    specular: bool,
+    retro: bool,
+    g_beta: bool,
+}
+
+/// The display choices the lighting pass is specialised on: mode (mapped / false colour of L /
+/// of E) and that mode's switches. The continuous parameters stay in the frame uniform.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+struct DisplayKey {
+    mode: u32,
+    modes: [u32; 3],
+}
+
+impl DisplayKey {
+    fn of(d: &DisplaySettings) -> Self {
+        match d {
+            DisplaySettings::Mapped(p) => Self {
+                mode: 0,
+                modes: [p.modes[0], p.modes[1], p.modes[2]],
+            },
+            DisplaySettings::FalseColorLuminance(f) => Self {
+                mode: 1,
+                modes: [f.modes[0], f.modes[1], 0],
+            },
+            DisplaySettings::FalseColorIlluminance(f) => Self {
+                mode: 2,
+                modes: [f.modes[0], f.modes[1], 0],
+            },
+        }
+    }
+}
+
+/// The lighting pass's two pipelines for one specialisation. They run over the same full-screen
+/// triangle, split by the G-buffer's depth (read only): surface pixels (depth < 1, the far clear
+/// value) get `fs_lighting`, background pixels `fs_background`; the triangle lies at depth 1, so
+/// the split is the depth test `1 > stored` / `1 == stored`. A software rasteriser skips whole
+/// blocks that fail the depth test, where an in-shader branch would still run the lamp loop.
+struct LightingPipelines {
+    surface: wgpu::RenderPipeline,
+    background: wgpu::RenderPipeline,
+}
+
+impl LightingPipelines {
+    fn new(
+        device: &wgpu::Device,
+        module: &wgpu::ShaderModule,
+        layout: &wgpu::PipelineLayout,
+        fixed: &FixedSpecialisation,
+        display: DisplayKey,
+    ) -> Self {
+        let flag = |b: bool| if b { 1.0 } else { 0.0 };
+        let constants = [
+            ("VARIANT", fixed.variant as f64),
+            ("SHADOWS", flag(fixed.shadows)),
+            ("MAT_SPECULAR", flag(fixed.specular)),
+            ("MAT_RETRO", flag(fixed.retro)),
+            ("MAT_GBETA", flag(fixed.g_beta)),
+            ("DISPLAY_MODE", display.mode as f64),
+            (
+                if display.mode == 0 {
+                    "DISP_NORM"
+                } else {
+                    "FC_SCALE"
+                },
+                display.modes[0] as f64,
+            ),
+            (
+                if display.mode == 0 {
+                    "DISP_TONE"
+                } else {
+                    "FC_MAP"
+                },
+                display.modes[1] as f64,
+            ),
+            ("DISP_TRANSFER", display.modes[2] as f64),
+        ];
+        let color = |format| {
+            Some(wgpu::ColorTargetState {
+                format,
+                blend: None,
+                write_mask: wgpu::ColorWrites::ALL,
+            })
+        };
+        let pipeline = |entry: &str, compare: wgpu::CompareFunction| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(entry),
+                layout: Some(layout),
+                vertex: wgpu::VertexState {
+                    module,
+                    entry_point: Some("vs_fullscreen"),
+                    compilation_options: Default::default(),
+                    buffers: &[],
+                },
+                primitive: Default::default(),
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: wgpu::TextureFormat::Depth32Float,
+                    depth_write_enabled: Some(false),
+                    depth_compare: Some(compare),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: Default::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module,
+                    entry_point: Some(entry),
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants: &constants,
+                        zero_initialize_workgroup_memory: false,
+                    },
+                    targets: &[
+                        color(wgpu::TextureFormat::R32Float),
+                        color(wgpu::TextureFormat::Rgba32Float),
+                        color(wgpu::TextureFormat::Rgba8Unorm),
+                    ],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        Self {
+            surface: pipeline("fs_lighting", wgpu::CompareFunction::Greater),
+            background: pipeline("fs_background", wgpu::CompareFunction::Equal),
+        }
+    }
 }
 
 fn target(
@@ -461,6 +599,16 @@ impl Renderer {
         let mut memory = MemoryReport::default();
 
         // ---- geometry ----
+        let material_count = materials.len().max(1);
+        if let Some(t) = triangles
+            .iter()
+            .find(|t| t.material as usize >= material_count)
+        {
+            return Err(GpuError::Config(format!(
+                "a triangle uses material {} but only {material_count} materials were given",
+                t.material
+            )));
+        }
         let mut verts = Vec::with_capacity(triangles.len() * 3);
         for t in triangles {
             let g = (t.v[1] - t.v[0]).cross(t.v[2] - t.v[0]).normalize_or_zero();
@@ -514,10 +662,18 @@ impl Renderer {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         });
         let n_lamps = lamp_count.max(1);
+        let lamp_binding = shaders::LampBinding::for_count(
+            n_lamps,
+            size_of::<LampU>(),
+            device.limits().max_uniform_buffer_binding_size,
+        );
         let lamp_buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("lamps"),
             size: (n_lamps * size_of::<LampU>()) as u64,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            usage: match lamp_binding {
+                shaders::LampBinding::Uniform(_) => wgpu::BufferUsages::UNIFORM,
+                shaders::LampBinding::Storage => wgpu::BufferUsages::STORAGE,
+            } | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
         let shadow_view_buffer = device.create_buffer(&wgpu::BufferDescriptor {
@@ -688,7 +844,7 @@ impl Renderer {
         let li_module = shaders::module(
             &device,
             "lighting",
-            &shaders::lighting_source(&cfg.map_spec_for_variant()),
+            &shaders::lighting_source(&cfg.map_spec_for_variant(), lamp_binding),
         );
 
         let gb_bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -704,7 +860,13 @@ impl Renderer {
             label: Some("lighting"),
             entries: &[
                 bgl_entry(0, uniform(false)),
-                bgl_entry(1, storage_ro()),
+                bgl_entry(
+                    1,
+                    match lamp_binding {
+                        shaders::LampBinding::Uniform(_) => uniform(false),
+                        shaders::LampBinding::Storage => storage_ro(),
+                    },
+                ),
                 bgl_entry(2, storage_ro()),
                 bgl_entry(3, tex(D::D2)),
                 bgl_entry(4, tex(D::D2)),
@@ -846,35 +1008,26 @@ impl Renderer {
             multiview_mask: None,
             cache: None,
         });
-        let variant_constant = [("VARIANT", cfg.variant.index() as f64)];
-        let lighting_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("lighting"),
-            layout: Some(&layout(&li_bgl)),
-            vertex: wgpu::VertexState {
-                module: &li_module,
-                entry_point: Some("vs_fullscreen"),
-                compilation_options: Default::default(),
-                buffers: &[],
-            },
-            primitive: Default::default(),
-            depth_stencil: None,
-            multisample: Default::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &li_module,
-                entry_point: Some("fs_lighting"),
-                compilation_options: wgpu::PipelineCompilationOptions {
-                    constants: &variant_constant,
-                    zero_initialize_workgroup_memory: false,
-                },
-                targets: &[
-                    color(wgpu::TextureFormat::R32Float),
-                    color(wgpu::TextureFormat::Rgba32Float),
-                    color(wgpu::TextureFormat::Rgba8Unorm),
-                ],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+        let fixed = FixedSpecialisation {
+            variant: cfg.variant.index(),
+            shadows: cfg.shadows,
+            specular: mats.iter().any(|m| m.p0[1] > 0.0),
+            retro: mats.iter().any(|m| m.p0[3] > 0.0 || m.p1[0] > 0.0),
+            g_beta: mats.iter().any(|m| m.p2[0] != 0.0),
+        };
+        let li_layout = layout(&li_bgl);
+        let display = DisplaySettings::default();
+        let mut lighting_pipelines = HashMap::new();
+        lighting_pipelines.insert(
+            DisplayKey::of(&display),
+            LightingPipelines::new(
+                &device,
+                &li_module,
+                &li_layout,
+                &fixed,
+                DisplayKey::of(&display),
+            ),
+        );
 
         // ---- bind groups ----
         let gbuffer_bind = device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -983,7 +1136,10 @@ impl Renderer {
             profile_count: profiles.len(),
             gbuffer_pipeline,
             shadow_pipeline,
-            lighting_pipeline,
+            lighting_pipelines,
+            li_module,
+            li_layout,
+            fixed,
             gbuffer_bind,
             shadow_bind,
             lighting_bind,
@@ -996,7 +1152,7 @@ impl Renderer {
             out_display,
             memory,
             timing: None,
-            display: DisplaySettings::default(),
+            display,
             environment: scene::Environment {
                 sky_luminance_cd_m2: 0.0,
                 ambient_illuminance_lx: 0.0,
@@ -1217,7 +1373,13 @@ impl Renderer {
                     (l.rgb[2] * l.scale) as f32,
                     l.scale as f32,
                 ],
-                ids: [l.profile as u32, i as u32, 0, 0],
+                // profile, shadow layer, candela-map layer, first volume slice (see `pack_direct`)
+                ids: [
+                    l.profile as u32,
+                    i as u32,
+                    l.profile as u32,
+                    l.profile as u32 * self.cfg.volume_slices.max(2),
+                ],
             });
             let m: Mat4 = shadow_clip.as_mat4();
             let at = i * SHADOW_STRIDE as usize;
@@ -1318,6 +1480,13 @@ impl Renderer {
             pass.draw(0..self.vertex_count, 0..1);
         }
         {
+            let key = DisplayKey::of(&self.display);
+            let (device, module, layout, fixed) =
+                (&self.device, &self.li_module, &self.li_layout, &self.fixed);
+            let pipelines = self
+                .lighting_pipelines
+                .entry(key)
+                .or_insert_with(|| LightingPipelines::new(device, module, layout, fixed, key));
             let ev = self.out_e.create_view(&Default::default());
             let lv = self.out_l.create_view(&Default::default());
             let dv = self.out_display.create_view(&Default::default());
@@ -1347,13 +1516,19 @@ impl Renderer {
                         ops,
                     }),
                 ],
-                depth_stencil_attachment: None,
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &self.depth_view,
+                    depth_ops: None, // read only: the G-buffer's depth splits surface / background
+                    stencil_ops: None,
+                }),
                 timestamp_writes: tw(Some(4), Some(5)),
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            pass.set_pipeline(&self.lighting_pipeline);
             pass.set_bind_group(0, &self.lighting_bind, &[]);
+            pass.set_pipeline(&pipelines.surface);
+            pass.draw(0..3, 0..1);
+            pass.set_pipeline(&pipelines.background);
             pass.draw(0..3, 0..1);
         }
         if let Some(t) = &mut self.timing {

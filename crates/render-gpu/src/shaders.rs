@@ -26,10 +26,43 @@ pub fn shadow_source() -> String {
     source("shadow.wgsl", SHADOW_WGSL)
 }
 
-/// The lighting pass: lighting.wgsl with the map parameterisation, the material port and the
-/// display mapping spliced in at their markers. The variant is a pipeline constant (`VARIANT`).
-pub fn lighting_source(map: &MapSpec) -> String {
+/// Where the lighting pass reads the lamps from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LampBinding {
+    /// A uniform buffer of exactly this many lamps: loads of one lamp's data are the same for
+    /// every pixel, which GPUs (and the software driver, several times faster) serve from a
+    /// constant cache instead of a gather per pixel.
+    Uniform(usize),
+    /// A storage buffer of any length, where the lamps do not fit a uniform binding.
+    Storage,
+}
+
+impl LampBinding {
+    /// Uniform when `count` lamps of `lamp_bytes` each fit `max_uniform_bytes`, else storage.
+    pub fn for_count(count: usize, lamp_bytes: usize, max_uniform_bytes: u64) -> Self {
+        if (count.max(1) * lamp_bytes) as u64 <= max_uniform_bytes {
+            Self::Uniform(count.max(1))
+        } else {
+            Self::Storage
+        }
+    }
+
+    fn wgsl(self) -> String {
+        match self {
+            Self::Uniform(n) => {
+                format!("@group(0) @binding(1) var<uniform> lamps: array<Lamp, {n}>;")
+            }
+            Self::Storage => "@group(0) @binding(1) var<storage, read> lamps: array<Lamp>;".into(),
+        }
+    }
+}
+
+/// The lighting pass: lighting.wgsl with the lamp binding, the map parameterisation, the
+/// material port and the display mapping spliced in at their markers. The variant is a pipeline
+/// constant (`VARIANT`).
+pub fn lighting_source(map: &MapSpec, lamps: LampBinding) -> String {
     source("lighting.wgsl", LIGHTING_WGSL)
+        .replace("//LAMP_BINDING", &lamps.wgsl())
         .replace("//MAP_PARAMETERISATION", &crate::map::wgsl(map))
         .replace("//MATERIALS", &source("materials.wgsl", MATERIALS_WGSL))
         .replace("//DISPLAY", colorimetry::display::DISPLAY_WGSL)
@@ -47,7 +80,14 @@ pub fn all_sources() -> Vec<(&'static str, String)> {
     vec![
         ("gbuffer", gbuffer_source()),
         ("shadow", shadow_source()),
-        ("lighting", lighting_source(&MapSpec::default())),
+        (
+            "lighting (uniform lamps)",
+            lighting_source(&MapSpec::default(), LampBinding::Uniform(8)),
+        ),
+        (
+            "lighting (storage lamps)",
+            lighting_source(&MapSpec::default(), LampBinding::Storage),
+        ),
     ]
 }
 

@@ -25,22 +25,25 @@ fn every_shader_validates() {
     let cfg = RenderConfig::default();
     validate(
         "lighting/volume",
-        &shaders::lighting_source(&cfg.volume_angles),
+        &shaders::lighting_source(&cfg.volume_angles, shaders::LampBinding::Storage),
     );
     validate(
         "lighting/custom",
-        &shaders::lighting_source(&MapSpec {
-            width: 64,
-            height: 32,
-            h0_deg: 0.5,
-            v0_deg: 1.0,
-        }),
+        &shaders::lighting_source(
+            &MapSpec {
+                width: 64,
+                height: 32,
+                h0_deg: 0.5,
+                v0_deg: 1.0,
+            },
+            shaders::LampBinding::Uniform(64),
+        ),
     );
 }
 
 #[test]
 fn lighting_has_the_variant_constant_and_entry_points() {
-    let src = shaders::lighting_source(&MapSpec::default());
+    let src = shaders::lighting_source(&MapSpec::default(), shaders::LampBinding::Uniform(4));
     let m = validate("lighting", &src);
     assert!(
         m.overrides

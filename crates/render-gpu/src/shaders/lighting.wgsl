@@ -13,6 +13,19 @@
 //   2 = volume3d (I/r² volume over (map u, map v, ln r), eight loads + trilinear weights in f32).
 
 override VARIANT: u32 = 0u;
+// Specialisation constants (renderer.rs `Specialisation`): every choice that is the same for all
+// pixels of a frame is a pipeline constant, so the compiler removes the branches not taken. (A
+// software rasteriser runs both sides of every branch, uniform or not, for all pixels.)
+override SHADOWS: bool = true;
+// 0 display mapping of L, 1 false colour of L (photopic Y), 2 false colour of E
+override DISPLAY_MODE: u32 = 0u;
+// the display mapping's modes (colorimetry DisplayParamsGpu::modes): norm, tone curve, transfer
+override DISP_NORM: u32 = 1u;
+override DISP_TONE: u32 = 0u;
+override DISP_TRANSFER: u32 = 1u;
+// false colour (FalseColorParamsGpu::modes): scale (0 linear, 1 log), colour map
+override FC_SCALE: u32 = 1u;
+override FC_MAP: u32 = 0u;
 
 struct Frame {
     clip_from_world: mat4x4<f32>,
@@ -38,7 +51,8 @@ struct Lamp {
     position_world: vec4<f32>,
     // rgb colour (linear, Y = 1) times dim·on; w = dim·on
     rgb_scale: vec4<f32>,
-    // x = profile index, y = shadow layer (0xffffffff = none), z,w unused
+    // x = profile index, y = shadow layer (0xffffffff = none), z = candela-map layer,
+    // w = first volume slice
     ids: vec4<u32>,
 }
 
@@ -59,7 +73,8 @@ struct Material {
 }
 
 @group(0) @binding(0) var<uniform> frame: Frame;
-@group(0) @binding(1) var<storage, read> lamps: array<Lamp>;
+// binding 1: `lamps`, a uniform array when they fit a uniform binding, else storage (shaders.rs)
+//LAMP_BINDING
 @group(0) @binding(2) var<storage, read> materials: array<Material>;
 @group(0) @binding(3) var g_position: texture_2d<f32>;
 @group(0) @binding(4) var g_normal: texture_2d<f32>;
@@ -176,14 +191,14 @@ fn load_map(layer: u32, uv: vec2<f32>) -> f32 {
     return mix(mix(q00, q10, t.x), mix(q01, q11, t.x), t.y);
 }
 
-fn intensity_map2d(pi: u32, d: vec3<f32>) -> f32 {
+fn intensity_map2d(layer: u32, d: vec3<f32>) -> f32 {
     let st = map_st_from_dir(d);
-    return load_map(profiles[pi].b.z, st * vec2<f32>(frame.map_size.xy));
+    return load_map(layer, st * vec2<f32>(frame.map_size.xy));
 }
 
 // E1 = I/r² from the volume (thesis eq. 20) at lamp-frame direction d and distance r.
 // Slices along z: w = (ln r − ln r_min) / (ln r_max − ln r_min) · (slices − 1), node k at ln r_k.
-fn e_over_volume(pi: u32, d: vec3<f32>, r: f32) -> f32 {
+fn e_over_volume(first_slice: u32, d: vec3<f32>, r: f32) -> f32 {
     let uv = map_st_from_dir(d) * vec2<f32>(frame.map_size.xy);
     let slices = frame.map_size.z;
     let lr = log(r);
@@ -200,7 +215,7 @@ fn e_over_volume(pi: u32, d: vec3<f32>, r: f32) -> f32 {
     let t = st - f;
     let i0 = clamp(vec2<i32>(f), vec2<i32>(0, 0), vec2<i32>(w - 1, h - 1));
     let i1 = clamp(vec2<i32>(f) + vec2<i32>(1, 1), vec2<i32>(0, 0), vec2<i32>(w - 1, h - 1));
-    let z0 = i32(profiles[pi].b.w + k0);
+    let z0 = i32(first_slice + k0);
     let z1 = z0 + 1;
     let a00 = textureLoad(e_volume, vec3<i32>(i0.x, i0.y, z0), 0).x;
     let a10 = textureLoad(e_volume, vec3<i32>(i1.x, i0.y, z0), 0).x;
@@ -228,7 +243,7 @@ fn oct_decode(e: vec2<f32>) -> vec3<f32> {
 // Visibility in [0, 1] with the hardware's 2×2 percentage-closer filter. Reversed infinite depth:
 // stored depth = near / x_lamp, so a point is lit when its own near / x_lamp ≥ the stored value.
 fn visibility(lamp: Lamp, p: vec3<f32>, n: vec3<f32>, r: f32) -> f32 {
-    if (frame.info.w == 0u || lamp.ids.y == 0xffffffffu) {
+    if (!SHADOWS || lamp.ids.y == 0xffffffffu) {
         return 1.0;
     }
     // normal offset by about one shadow texel at this distance (removes acne on grazing planes)
@@ -253,13 +268,16 @@ fn visibility(lamp: Lamp, p: vec3<f32>, n: vec3<f32>, r: f32) -> f32 {
 //DISPLAY
 
 fn display_map(l_rgb: vec3<f32>, l_y: f32, e_lx: f32) -> vec4<f32> {
+    // the modes come from the specialisation constants (equal to the uniform's by construction)
     var c: vec3<f32>;
-    if (frame.display_mode.x == 1u) {
-        c = nd_false_color(l_y, frame.fc);
-    } else if (frame.display_mode.x == 2u) {
-        c = nd_false_color(e_lx, frame.fc);
+    if (DISPLAY_MODE == 0u) {
+        var d = frame.disp;
+        d.modes = vec4<u32>(DISP_NORM, DISP_TONE, DISP_TRANSFER, 0u);
+        c = nd_display_map(l_rgb, d);
     } else {
-        c = nd_display_map(l_rgb, frame.disp);
+        var f = frame.fc;
+        f.modes = vec4<u32>(FC_SCALE, FC_MAP, 0u, 0u);
+        c = nd_false_color(select(e_lx, l_y, DISPLAY_MODE == 1u), f);
     }
     return vec4<f32>(c, 1.0);
 }
@@ -270,25 +288,38 @@ struct FsOut {
     @location(2) display: vec4<f32>,
 }
 
+// Full-screen triangle at depth 1 (the G-buffer's clear value): the pipelines' depth tests split
+// it into surface pixels (fs_lighting, depth 1 > stored) and background pixels (fs_background).
 @vertex
 fn vs_fullscreen(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
     let x = f32((i << 1u) & 2u) * 2.0 - 1.0;
     let y = f32(i & 2u) * 2.0 - 1.0;
-    return vec4<f32>(x, y, 0.0, 1.0);
+    return vec4<f32>(x, y, 1.0, 1.0);
+}
+
+fn background() -> FsOut {
+    var o: FsOut;
+    o.illuminance = 0.0;
+    let sky = vec3<f32>(frame.env.x);
+    o.luminance = vec4<f32>(sky, frame.env.x);
+    o.display = display_map(sky, frame.env.x, 0.0);
+    return o;
+}
+
+// Pixels where the G-buffer holds no surface: the sky's luminance, no illuminance.
+@fragment
+fn fs_background() -> FsOut {
+    return background();
 }
 
 @fragment
 fn fs_lighting(@builtin(position) frag: vec4<f32>) -> FsOut {
     let px = vec2<i32>(frag.xy);
     let gp = textureLoad(g_position, px, 0);
-    var o: FsOut;
     if (gp.w < 0.5) {
-        o.illuminance = 0.0;
-        let sky = vec3<f32>(frame.env.x);
-        o.luminance = vec4<f32>(sky, frame.env.x);
-        o.display = display_map(sky, frame.env.x, 0.0);
-        return o;
+        return background(); // not reached where the depth test split the screen
     }
+    var o: FsOut;
     let gn = textureLoad(g_normal, px, 0);
     let p = gp.xyz;
     let n = oct_decode(gn.xy); // shading normal, eye side
@@ -309,21 +340,23 @@ fn fs_lighting(@builtin(position) frag: vec4<f32>) -> FsOut {
         }
         let v = p - lamp.position_world.xyz;
         let r2 = dot(v, v);
-        let r = sqrt(r2);
-        let to_lamp = -v / r;
+        let inv_r = inverseSqrt(r2);
+        let r = r2 * inv_r;
+        let to_lamp = -v * inv_r;
         let cos_a = dot(n, to_lamp);
         // light from behind the shading normal or behind the visible face cannot reach it
         if (cos_a <= 0.0 || dot(gnorm, to_lamp) <= 0.0) {
             continue;
         }
-        let d = normalize((lamp.lamp_from_world * vec4<f32>(v, 0.0)).xyz);
+        // lamp-frame direction, not normalised: every lookup below is scale-invariant (atan2 only)
+        let d = (lamp.lamp_from_world * vec4<f32>(v, 0.0)).xyz;
         var e1: f32; // I / r², lux at normal incidence
         if (VARIANT == 0u) {
             e1 = intensity_direct(lamp.ids.x, d) / r2;
         } else if (VARIANT == 1u) {
-            e1 = intensity_map2d(lamp.ids.x, d) / r2;
+            e1 = intensity_map2d(lamp.ids.z, d) / r2;
         } else {
-            e1 = e_over_volume(lamp.ids.x, d, r);
+            e1 = e_over_volume(lamp.ids.w, d, r);
         }
         if (e1 <= 0.0) {
             continue;

@@ -11,6 +11,12 @@
 // p2 = (m, emitted L, 0, 0), tint = (rgb, 0), emission = (rgb, 0).
 
 const RETRO_COS_VIEW_MIN: f32 = 0.01;
+
+// Specialisation constants (renderer.rs): false when no material of the scene has the term, so
+// the compiler drops it (a software rasteriser would otherwise evaluate it for every pixel).
+override MAT_SPECULAR: bool = true; // some F0 > 0
+override MAT_RETRO: bool = true; // some R_L > 0 or R_A > 0
+override MAT_GBETA: bool = true; // some m ≠ 0
 // Rec. 709 / sRGB luminance weights (scene::material: tint is luminance-normalised with these).
 const RGB_TO_Y: vec3<f32> = vec3<f32>(0.2126, 0.7152, 0.0722);
 
@@ -25,7 +31,7 @@ fn luminance_per_perp_lx(m: Material, n: vec3<f32>, l: vec3<f32>, v: vec3<f32>) 
     let f0 = m.p0.y;
     let a = m.p0.z;
     var fr = rho / PI;
-    if (f0 > 0.0) {
+    if (MAT_SPECULAR && f0 > 0.0) {
         let h = normalize(l + v);
         let nh = max(dot(n, h), 0.0);
         let a2 = a * a;
@@ -41,7 +47,7 @@ fn luminance_per_perp_lx(m: Material, n: vec3<f32>, l: vec3<f32>, v: vec3<f32>) 
     var retro = 0.0;
     let rl = m.p0.w;
     let ra = m.p1.x;
-    if (rl > 0.0 || ra > 0.0) {
+    if (MAT_RETRO && (rl > 0.0 || ra > 0.0)) {
         // observation angle; atan2 keeps small angles accurate in f32 (acos would not)
         let alpha = atan2(length(cross(l, v)), dot(l, v));
         let w = m.p1.z;
@@ -49,7 +55,7 @@ fn luminance_per_perp_lx(m: Material, n: vec3<f32>, l: vec3<f32>, v: vec3<f32>) 
         let aa = alpha / w;
         let f_alpha = (1.0 + a_ref * a_ref) / (1.0 + aa * aa);
         var g_beta = 1.0;
-        if (m.p2.x != 0.0) {
+        if (MAT_GBETA && m.p2.x != 0.0) {
             g_beta = pow(ci / m.p1.w, m.p2.x);
         }
         retro = f_alpha * g_beta * (rl + ra / max(cv, RETRO_COS_VIEW_MIN));
