@@ -348,10 +348,12 @@ impl Server {
     }
 }
 
+/// Nothing (more) to read now: the wait ran out, or a signal interrupted it (a receive with a
+/// timeout is not restarted after a signal handler, even with SA_RESTART).
 fn is_timeout(e: &io::Error) -> bool {
     matches!(
         e.kind(),
-        io::ErrorKind::WouldBlock | io::ErrorKind::TimedOut
+        io::ErrorKind::WouldBlock | io::ErrorKind::TimedOut | io::ErrorKind::Interrupted
     )
 }
 

@@ -97,7 +97,36 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    run_with_stop(args, None)
+    run_with_stop(args, Some(stop_on_signals()))
+}
+
+/// A stop flag set by SIGINT or SIGTERM (Ctrl-C, `kill`), so serve ends like on Esc or
+/// `--duration-s`: summary, `--stats-json`, exit 0. The handler only sets an atomic; a small thread
+/// hands it to the serve loop's flag.
+fn stop_on_signals() -> Arc<AtomicBool> {
+    let stop = Arc::new(AtomicBool::new(false));
+    #[cfg(unix)]
+    {
+        use std::sync::atomic::Ordering;
+        static SIGNALLED: AtomicBool = AtomicBool::new(false);
+        extern "C" fn on_signal(_: libc::c_int) {
+            SIGNALLED.store(true, Ordering::Relaxed);
+        }
+        // SAFETY: the handler is async-signal-safe (one atomic store).
+        unsafe {
+            let handler = on_signal as extern "C" fn(libc::c_int) as libc::sighandler_t;
+            libc::signal(libc::SIGINT, handler);
+            libc::signal(libc::SIGTERM, handler);
+        }
+        let flag = stop.clone();
+        std::thread::spawn(move || {
+            while !SIGNALLED.load(Ordering::Relaxed) {
+                std::thread::sleep(Duration::from_millis(20));
+            }
+            flag.store(true, Ordering::Relaxed);
+        });
+    }
+    stop
 }
 
 /// [`run`] with an external stop flag (tests, embedding).
@@ -192,7 +221,7 @@ pub fn run_with_stop(args: Args, stop: Option<Arc<AtomicBool>>) -> anyhow::Resul
     }
 
     let summary = summary_json(&server);
-    eprintln!("{}", summary_text(&server));
+    eprintln!("{}", summary_text(&server, args.window));
     if let Some(path) = &args.stats_json {
         let text = serde_json::to_string_pretty(&summary)? + "\n";
         crate::cmd::util::write_atomic(path, text.as_bytes())?;
@@ -243,7 +272,8 @@ impl EventLog {
     }
 }
 
-fn summary_text(server: &Server) -> String {
+/// The closing summary; in window mode a frame is complete once presented.
+fn summary_text(server: &Server, window: bool) -> String {
     let c = server.counters();
     let lat = |s: &server::LatencyStats| match (s.quantile_us(0.5), s.quantile_us(0.99)) {
         (Some(m), Some(p)) => format!("median {m} µs, p99 {p} µs (n = {})", s.count()),
@@ -255,7 +285,7 @@ fn summary_text(server: &Server) -> String {
         .map(|(r, n)| format!("{} {n}", r.name()))
         .collect();
     format!(
-        "packets: received {}, applied {}, dropped {}{}\nframes: {}; receipt → frame complete: state packets {}; frame requests {}",
+        "packets: received {}, applied {}, dropped {}{}\nframes: {}; receipt → frame {}: state packets {}; frame requests {}",
         c.received,
         c.applied,
         c.dropped_total(),
@@ -265,6 +295,7 @@ fn summary_text(server: &Server) -> String {
             format!(" ({})", dropped.join(", "))
         },
         server.frames_rendered(),
+        if window { "presented" } else { "complete" },
         lat(server.state_latency()),
         lat(server.request_latency()),
     )
