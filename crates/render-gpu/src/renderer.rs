@@ -532,6 +532,21 @@ fn tex(dim: wgpu::TextureViewDimension) -> wgpu::BindingType {
     }
 }
 
+/// Candela maps and volume slices as the lighting shader reads them: every texel holds its own
+/// value and its right-hand neighbour's, `(q[i], q[min(i + 1, width − 1)])` per row of `width`
+/// values (Rg32Float, twice the memory), so a bilinear lookup with f32 weights takes two texel
+/// loads instead of four — on the software driver the loads are most of a lookup's cost.
+fn pack_pairs(rows: &[f32], width: usize) -> Vec<f32> {
+    let mut out = Vec::with_capacity(rows.len() * 2);
+    for row in rows.chunks(width.max(1)) {
+        for i in 0..row.len() {
+            out.push(row[i]);
+            out.push(row[(i + 1).min(row.len() - 1)]);
+        }
+    }
+    out
+}
+
 /// Lamp photometry packed for the `direct` variant: headers + one f32 array of angles and candela.
 fn pack_direct(profiles: &[IntensityDistribution]) -> (Vec<ProfileU>, Vec<f32>) {
     let mut headers = Vec::new();
@@ -685,16 +700,16 @@ impl Renderer {
 
         // ---- lamp photometry in the variant's form ----
         let (mut headers, grid) = pack_direct(profiles);
-        let mut map_data: Vec<f32> = vec![0.0];
+        let mut map_data: Vec<f32> = vec![0.0; 2];
         let (mut map_w, mut map_h, mut map_layers) = (1u32, 1u32, 1u32);
-        let mut vol_data: Vec<f32> = vec![0.0];
+        let mut vol_data: Vec<f32> = vec![0.0; 2];
         let (mut vol_w, mut vol_h, mut vol_d) = (1u32, 1u32, 1u32);
         match cfg.variant {
             Variant::Direct => {
                 memory.light_data = (grid.len() * 4 + headers.len() * size_of::<ProfileU>()) as u64;
             }
             Variant::Map2d => {
-                map_data = build_maps(&cfg.map, profiles);
+                map_data = pack_pairs(&build_maps(&cfg.map, profiles), cfg.map.width as usize);
                 (map_w, map_h, map_layers) = (cfg.map.width, cfg.map.height, profiles.len() as u32);
                 memory.light_data = (map_data.len() * 4) as u64;
             }
@@ -714,6 +729,7 @@ impl Renderer {
                         vol_data.extend(m.iter().map(|&i| (i as f64 * inv_r2) as f32));
                     }
                 }
+                vol_data = pack_pairs(&vol_data, spec.width as usize);
                 (vol_w, vol_h, vol_d) = (spec.width, spec.height, slices * profiles.len() as u32);
                 if vol_d > ctx.limits.max_texture_dimension_3d {
                     return Err(GpuError::Config(format!(
@@ -751,7 +767,7 @@ impl Renderer {
                 mip_level_count: 1,
                 sample_count: 1,
                 dimension: wgpu::TextureDimension::D2,
-                format: wgpu::TextureFormat::R32Float,
+                format: wgpu::TextureFormat::Rg32Float, // pack_pairs
                 usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
                 view_formats: &[],
             },
@@ -770,7 +786,7 @@ impl Renderer {
                 mip_level_count: 1,
                 sample_count: 1,
                 dimension: wgpu::TextureDimension::D3,
-                format: wgpu::TextureFormat::R32Float,
+                format: wgpu::TextureFormat::Rg32Float, // pack_pairs
                 usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
                 view_formats: &[],
             },
@@ -1646,5 +1662,19 @@ impl RenderConfig {
             Variant::Volume3d => self.volume_angles,
             _ => self.map,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn pairs_hold_each_texel_and_its_right_neighbour() {
+        let rows = [1.0, 2.0, 3.0, 10.0, 20.0, 30.0];
+        assert_eq!(
+            super::pack_pairs(&rows, 3),
+            [
+                1.0, 2.0, 2.0, 3.0, 3.0, 3.0, 10.0, 20.0, 20.0, 30.0, 30.0, 30.0
+            ]
+        );
     }
 }

@@ -9,8 +9,8 @@
 //
 // The intensity lookup I(d) is chosen by the pipeline constant VARIANT:
 //   0 = direct   (bilinear in the file's own angle grid, from storage buffers; exact),
-//   1 = map2d    (candela map texture array, four loads + bilinear weights in f32),
-//   2 = volume3d (I/r² volume over (map u, map v, ln r), eight loads + trilinear weights in f32).
+//   1 = map2d    (candela map texture array, two paired loads + bilinear weights in f32),
+//   2 = volume3d (I/r² volume over (map u, map v, ln r), four paired loads + trilinear weights in f32).
 
 override VARIANT: u32 = 0u;
 // Specialisation constants (renderer.rs `Specialisation`): every choice that is the same for all
@@ -173,22 +173,40 @@ fn intensity_direct(pi: u32, d: vec3<f32>) -> f32 {
 // ---------- map2d / volume3d parameterisation ----------
 //MAP_PARAMETERISATION
 
-// Bilinear with four loads (weights in f32; hardware filtering's 8-bit weights would cost up to
-// ~0.4 % of the neighbour difference). `uv` in continuous texel units (texel centres at i + 0.5).
-fn load_map(layer: u32, uv: vec2<f32>) -> f32 {
-    let w = i32(frame.map_size.x);
-    let h = i32(frame.map_size.y);
+// Bilinear in f32 (hardware filtering's low-precision weights would cost up to ~0.4 % of the
+// neighbour difference) from two loads: each texel holds (q[i], q[i + 1]) (renderer.rs
+// `pack_pairs`). `uv` in continuous texel units (texel centres at i + 0.5); clamp to edge.
+fn bilinear_pairs(a: vec2<f32>, b: vec2<f32>, t: vec2<f32>) -> f32 {
+    return mix(mix(a.x, a.y, t.x), mix(b.x, b.y, t.x), t.y);
+}
+
+// Pair column, rows and weights of the bilinear footprint of `uv` in a w × h texture: left of the
+// first texel centre the weight of the pair's right value is 0 (both neighbours are texel 0).
+struct Footprint {
+    i: i32,
+    j0: i32,
+    j1: i32,
+    t: vec2<f32>,
+}
+
+fn footprint(uv: vec2<f32>, w: i32, h: i32) -> Footprint {
     let st = uv - vec2<f32>(0.5, 0.5);
     let f = floor(st);
-    let t = st - f;
-    let i0 = clamp(vec2<i32>(f), vec2<i32>(0, 0), vec2<i32>(w - 1, h - 1));
-    let i1 = clamp(vec2<i32>(f) + vec2<i32>(1, 1), vec2<i32>(0, 0), vec2<i32>(w - 1, h - 1));
+    let fi = vec2<i32>(f);
+    var o: Footprint;
+    o.t = vec2<f32>(select(st.x - f.x, 0.0, fi.x < 0), st.y - f.y);
+    o.i = clamp(fi.x, 0, w - 1);
+    o.j0 = clamp(fi.y, 0, h - 1);
+    o.j1 = clamp(fi.y + 1, 0, h - 1);
+    return o;
+}
+
+fn load_map(layer: u32, uv: vec2<f32>) -> f32 {
+    let fp = footprint(uv, i32(frame.map_size.x), i32(frame.map_size.y));
     let l = i32(layer);
-    let q00 = textureLoad(cd_maps, vec2<i32>(i0.x, i0.y), l, 0).x;
-    let q10 = textureLoad(cd_maps, vec2<i32>(i1.x, i0.y), l, 0).x;
-    let q01 = textureLoad(cd_maps, vec2<i32>(i0.x, i1.y), l, 0).x;
-    let q11 = textureLoad(cd_maps, vec2<i32>(i1.x, i1.y), l, 0).x;
-    return mix(mix(q00, q10, t.x), mix(q01, q11, t.x), t.y);
+    let a = textureLoad(cd_maps, vec2<i32>(fp.i, fp.j0), l, 0).xy;
+    let b = textureLoad(cd_maps, vec2<i32>(fp.i, fp.j1), l, 0).xy;
+    return bilinear_pairs(a, b, fp.t);
 }
 
 fn intensity_map2d(layer: u32, d: vec3<f32>) -> f32 {
@@ -208,25 +226,19 @@ fn e_over_volume(first_slice: u32, d: vec3<f32>, r: f32) -> f32 {
     let wz = (lr - frame.vol_params.x) / (frame.vol_params.y - frame.vol_params.x) * f32(slices - 1u);
     let k0 = min(u32(floor(wz)), slices - 2u);
     let tz = wz - f32(k0);
-    let w = i32(frame.map_size.x);
-    let h = i32(frame.map_size.y);
-    let st = uv - vec2<f32>(0.5, 0.5);
-    let f = floor(st);
-    let t = st - f;
-    let i0 = clamp(vec2<i32>(f), vec2<i32>(0, 0), vec2<i32>(w - 1, h - 1));
-    let i1 = clamp(vec2<i32>(f) + vec2<i32>(1, 1), vec2<i32>(0, 0), vec2<i32>(w - 1, h - 1));
+    let fp = footprint(uv, i32(frame.map_size.x), i32(frame.map_size.y));
     let z0 = i32(first_slice + k0);
     let z1 = z0 + 1;
-    let a00 = textureLoad(e_volume, vec3<i32>(i0.x, i0.y, z0), 0).x;
-    let a10 = textureLoad(e_volume, vec3<i32>(i1.x, i0.y, z0), 0).x;
-    let a01 = textureLoad(e_volume, vec3<i32>(i0.x, i1.y, z0), 0).x;
-    let a11 = textureLoad(e_volume, vec3<i32>(i1.x, i1.y, z0), 0).x;
-    let b00 = textureLoad(e_volume, vec3<i32>(i0.x, i0.y, z1), 0).x;
-    let b10 = textureLoad(e_volume, vec3<i32>(i1.x, i0.y, z1), 0).x;
-    let b01 = textureLoad(e_volume, vec3<i32>(i0.x, i1.y, z1), 0).x;
-    let b11 = textureLoad(e_volume, vec3<i32>(i1.x, i1.y, z1), 0).x;
-    let a = mix(mix(a00, a10, t.x), mix(a01, a11, t.x), t.y);
-    let b = mix(mix(b00, b10, t.x), mix(b01, b11, t.x), t.y);
+    let a = bilinear_pairs(
+        textureLoad(e_volume, vec3<i32>(fp.i, fp.j0, z0), 0).xy,
+        textureLoad(e_volume, vec3<i32>(fp.i, fp.j1, z0), 0).xy,
+        fp.t,
+    );
+    let b = bilinear_pairs(
+        textureLoad(e_volume, vec3<i32>(fp.i, fp.j0, z1), 0).xy,
+        textureLoad(e_volume, vec3<i32>(fp.i, fp.j1, z1), 0).xy,
+        fp.t,
+    );
     return mix(a, b, tz);
 }
 
