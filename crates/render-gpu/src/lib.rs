@@ -11,7 +11,20 @@
 //!
 //! Lighting variants ([`Variant`]): `direct` (bilinear in the file's own grid from storage
 //! buffers; exact), `map2d` (candela maps over asinh-warped H-V angles, [`map`]), `volume3d`
-//! (I/r² over (map s, map t, ln r), bounded distance range).
+//! (I/r² over (map s, map t, ln r), bounded distance range). Maps and volume slices are stored as
+//! (texel, right neighbour) pairs in `Rg32Float`, so the f32-weighted bilinear lookup takes two
+//! loads (twice the memory of one channel; [`MemoryReport::light_data`] counts it).
+//!
+//! What keeps the lighting pass fast (measured with `nightdrive bench` on the software driver,
+//! where it mattered 2×; the same choices cost nothing on hardware):
+//! - lamps live in a uniform buffer when they fit (`shaders::LampBinding`; ~370 lamps in the
+//!   64 KiB default), so a lamp's data is one load for all pixels, not a gather per pixel;
+//! - every per-frame constant choice is a pipeline constant — display mode, tone curve, transfer
+//!   function, false-colour scale and map, shadows on/off, which material terms any material of
+//!   the scene uses — so branches not taken are compiled out (a software rasteriser runs both
+//!   sides of every branch); one pipeline pair per display setting, created when first used;
+//! - the full-screen pass is split by the G-buffer depth into surface and background pixels, so
+//!   the lamp loop never runs for the sky.
 
 pub mod bench;
 pub mod context;
