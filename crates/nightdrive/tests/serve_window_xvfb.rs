@@ -9,7 +9,7 @@
 use std::io::{BufRead, BufReader};
 use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
+use std::process::{Command, Stdio};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
@@ -17,95 +17,10 @@ use colorimetry::image_io::RgbImage;
 use sim_link::client::Client;
 use sim_link::protocol::{LampCommand, LampState, Message, VehiclePose};
 
-fn require() -> bool {
-    std::env::var("NIGHTDRIVE_REQUIRE_GPU").as_deref() == Ok("1")
-}
+#[path = "common/xvfb.rs"]
+mod xvfb;
 
-fn skip(why: &str) {
-    if require() {
-        panic!("NIGHTDRIVE_REQUIRE_GPU=1 but {why}");
-    }
-    eprintln!(
-        "\n!!!!!!!! SKIPPING SERVE WINDOW TEST: {why}.\n!!!!!!!! apt-get install -y xvfb mesa-vulkan-drivers to run it.\n"
-    );
-}
-
-fn on_path(exe: &str) -> Option<PathBuf> {
-    std::env::split_paths(&std::env::var_os("PATH")?)
-        .map(|d| d.join(exe))
-        .find(|p| p.is_file())
-}
-
-/// A child process killed (by its own pid) when dropped.
-struct Killed(Child);
-
-impl Drop for Killed {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
-
-fn start_xvfb(exe: &Path) -> Option<(Killed, u32)> {
-    // Another range than the viewer's test (:91…), so the two can run at once.
-    for n in 161..230u32 {
-        let sock = PathBuf::from(format!("/tmp/.X11-unix/X{n}"));
-        let lock = PathBuf::from(format!("/tmp/.X{n}-lock"));
-        if sock.exists() || lock.exists() {
-            continue;
-        }
-        let child = Command::new(exe)
-            .args([
-                format!(":{n}"),
-                "-screen".into(),
-                "0".into(),
-                "1280x800x24".into(),
-                "-nolisten".into(),
-                "tcp".into(),
-            ])
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .ok()?;
-        let mut x = Killed(child);
-        let t0 = Instant::now();
-        while t0.elapsed() < Duration::from_secs(10) {
-            if sock.exists() {
-                // Ours, not another's that won the race for :n (ours then exits).
-                std::thread::sleep(Duration::from_millis(200));
-                if let Ok(None) = x.0.try_wait() {
-                    return Some((x, n));
-                }
-                break;
-            }
-            if let Ok(Some(_)) = x.0.try_wait() {
-                break; // lost a race for this display number: try the next
-            }
-            std::thread::sleep(Duration::from_millis(50));
-        }
-    }
-    None
-}
-
-/// Mean Rec. 709 luma of the display-encoded values over a rectangle given in fractions of the
-/// image (a brightness proxy).
-fn mean(img: &RgbImage<u8>, x0: f64, x1: f64, y0: f64, y1: f64) -> f64 {
-    let (w, h) = (img.width as usize, img.height as usize);
-    let (xa, xb) = ((x0 * w as f64) as usize, (x1 * w as f64) as usize);
-    let (ya, yb) = ((y0 * h as f64) as usize, (y1 * h as f64) as usize);
-    let mut sum = 0.0;
-    let mut n = 0.0;
-    for y in ya..yb {
-        for x in xa..xb {
-            let i = 3 * (y * w + x);
-            sum += 0.2126 * img.data[i] as f64
-                + 0.7152 * img.data[i + 1] as f64
-                + 0.0722 * img.data[i + 2] as f64;
-            n += 1.0;
-        }
-    }
-    sum / n
-}
+use xvfb::{Killed, mean, on_path, skip};
 
 /// Mean absolute difference per channel below the overlay (the lower 60 % of the image).
 fn diff_below_overlay(a: &RgbImage<u8>, b: &RgbImage<u8>) -> f64 {
@@ -275,11 +190,11 @@ static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
 /// Xvfb + GPU, or a skip; the X server and a private XDG_RUNTIME_DIR.
 fn setup() -> Option<(Killed, u32, tempfile::TempDir, PathBuf)> {
     let Some(xvfb) = on_path("Xvfb") else {
-        skip("Xvfb is not installed");
+        skip("SERVE WINDOW TEST", "Xvfb is not installed");
         return None;
     };
     render_gpu::test_context()?; // printed the skip notice (or panicked under NIGHTDRIVE_REQUIRE_GPU=1)
-    let Some((x, display)) = start_xvfb(&xvfb) else {
+    let Some((x, display)) = xvfb::start_xvfb(&xvfb, 161..230) else {
         panic!("Xvfb is installed but no display :161…:229 could be started");
     };
     let dir = tempfile::tempdir().unwrap();

@@ -3,102 +3,24 @@
 //! night road lit where the lamps point. Skips loudly without Xvfb or a GPU adapter, unless
 //! `NIGHTDRIVE_REQUIRE_GPU=1` (CI), where either missing is a failure.
 
-use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
+use std::path::PathBuf;
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-fn require() -> bool {
-    std::env::var("NIGHTDRIVE_REQUIRE_GPU").as_deref() == Ok("1")
-}
+#[path = "common/xvfb.rs"]
+mod xvfb;
 
-fn skip(why: &str) {
-    if require() {
-        panic!("NIGHTDRIVE_REQUIRE_GPU=1 but {why}");
-    }
-    eprintln!(
-        "\n!!!!!!!! SKIPPING VIEWER TEST: {why}.\n!!!!!!!! apt-get install -y xvfb mesa-vulkan-drivers to run it.\n"
-    );
-}
-
-fn on_path(exe: &str) -> Option<PathBuf> {
-    std::env::split_paths(&std::env::var_os("PATH")?)
-        .map(|d| d.join(exe))
-        .find(|p| p.is_file())
-}
-
-/// The X server we started; killed (by its own pid) when dropped.
-struct Xvfb(Child);
-
-impl Drop for Xvfb {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
-
-fn start_xvfb(exe: &Path) -> Option<(Xvfb, u32)> {
-    for n in 91..160u32 {
-        let sock = PathBuf::from(format!("/tmp/.X11-unix/X{n}"));
-        let lock = PathBuf::from(format!("/tmp/.X{n}-lock"));
-        if sock.exists() || lock.exists() {
-            continue;
-        }
-        let child = Command::new(exe)
-            .args([
-                format!(":{n}"),
-                "-screen".into(),
-                "0".into(),
-                "1280x800x24".into(),
-                "-nolisten".into(),
-                "tcp".into(),
-            ])
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .ok()?;
-        let mut x = Xvfb(child);
-        let t0 = Instant::now();
-        while t0.elapsed() < Duration::from_secs(10) {
-            if sock.exists() {
-                return Some((x, n));
-            }
-            if let Ok(Some(_)) = x.0.try_wait() {
-                break; // lost a race for this display number: try the next
-            }
-            std::thread::sleep(Duration::from_millis(50));
-        }
-    }
-    None
-}
-
-fn mean(img: &colorimetry::image_io::RgbImage<u8>, x0: f64, x1: f64, y0: f64, y1: f64) -> f64 {
-    let (w, h) = (img.width as usize, img.height as usize);
-    let (xa, xb) = ((x0 * w as f64) as usize, (x1 * w as f64) as usize);
-    let (ya, yb) = ((y0 * h as f64) as usize, (y1 * h as f64) as usize);
-    let mut sum = 0.0;
-    let mut n = 0.0;
-    for y in ya..yb {
-        for x in xa..xb {
-            let i = 3 * (y * w + x);
-            // Rec. 709 luma of the display-encoded values (a brightness proxy).
-            sum += 0.2126 * img.data[i] as f64
-                + 0.7152 * img.data[i + 1] as f64
-                + 0.0722 * img.data[i + 2] as f64;
-            n += 1.0;
-        }
-    }
-    sum / n
-}
+use xvfb::{mean, on_path, skip};
 
 #[test]
 fn view_under_xvfb_screenshots_the_lit_night_road() {
     let Some(xvfb) = on_path("Xvfb") else {
-        return skip("Xvfb is not installed");
+        return skip("VIEWER TEST", "Xvfb is not installed");
     };
     if render_gpu::test_context().is_none() {
         return; // test_context printed the skip notice (or panicked under NIGHTDRIVE_REQUIRE_GPU=1)
     }
-    let Some((_server, display)) = start_xvfb(&xvfb) else {
+    let Some((_server, display)) = xvfb::start_xvfb(&xvfb, 91..160) else {
         panic!("Xvfb is installed but no display :91…:159 could be started");
     };
     let dir = tempfile::tempdir().unwrap();

@@ -1,0 +1,105 @@
+//! What the window tests under Xvfb share: the skip rule, finding programs on PATH, a child
+//! process killed when dropped, starting a private X server, and a brightness proxy of a
+//! screenshot. Include with `#[path = "common/xvfb.rs"] mod xvfb;`.
+
+#![allow(dead_code)] // each test uses a different part
+
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use colorimetry::image_io::RgbImage;
+
+/// CI sets NIGHTDRIVE_REQUIRE_GPU=1: a missing Xvfb or adapter is then a failure, not a skip.
+pub fn require() -> bool {
+    std::env::var("NIGHTDRIVE_REQUIRE_GPU").as_deref() == Ok("1")
+}
+
+/// Skips `test` loudly (panics under NIGHTDRIVE_REQUIRE_GPU=1).
+pub fn skip(test: &str, why: &str) {
+    if require() {
+        panic!("NIGHTDRIVE_REQUIRE_GPU=1 but {why}");
+    }
+    eprintln!(
+        "\n!!!!!!!! SKIPPING {test}: {why}.\n!!!!!!!! apt-get install -y xvfb mesa-vulkan-drivers to run it.\n"
+    );
+}
+
+pub fn on_path(exe: &str) -> Option<PathBuf> {
+    std::env::split_paths(&std::env::var_os("PATH")?)
+        .map(|d| d.join(exe))
+        .find(|p| p.is_file())
+}
+
+/// A child process killed (by its own pid) when dropped.
+pub struct Killed(pub Child);
+
+impl Drop for Killed {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+/// Starts `Xvfb` (1280×800×24) on the first free display number in `displays` (give each test
+/// its own range so tests can run at once); the server and its number.
+pub fn start_xvfb(exe: &Path, displays: Range<u32>) -> Option<(Killed, u32)> {
+    for n in displays {
+        let sock = PathBuf::from(format!("/tmp/.X11-unix/X{n}"));
+        let lock = PathBuf::from(format!("/tmp/.X{n}-lock"));
+        if sock.exists() || lock.exists() {
+            continue;
+        }
+        let child = Command::new(exe)
+            .args([
+                format!(":{n}"),
+                "-screen".into(),
+                "0".into(),
+                "1280x800x24".into(),
+                "-nolisten".into(),
+                "tcp".into(),
+            ])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .ok()?;
+        let mut x = Killed(child);
+        let t0 = Instant::now();
+        while t0.elapsed() < Duration::from_secs(10) {
+            if sock.exists() {
+                // Ours, not another's that won the race for :n (ours then exits).
+                std::thread::sleep(Duration::from_millis(200));
+                if let Ok(None) = x.0.try_wait() {
+                    return Some((x, n));
+                }
+                break;
+            }
+            if let Ok(Some(_)) = x.0.try_wait() {
+                break; // lost a race for this display number: try the next
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    }
+    None
+}
+
+/// Mean Rec. 709 luma of the display-encoded values over a rectangle given in fractions of the
+/// image (a brightness proxy).
+pub fn mean(img: &RgbImage<u8>, x0: f64, x1: f64, y0: f64, y1: f64) -> f64 {
+    let (w, h) = (img.width as usize, img.height as usize);
+    let (xa, xb) = ((x0 * w as f64) as usize, (x1 * w as f64) as usize);
+    let (ya, yb) = ((y0 * h as f64) as usize, (y1 * h as f64) as usize);
+    let mut sum = 0.0;
+    let mut n = 0.0;
+    for y in ya..yb {
+        for x in xa..xb {
+            let i = 3 * (y * w + x);
+            sum += 0.2126 * img.data[i] as f64
+                + 0.7152 * img.data[i + 1] as f64
+                + 0.0722 * img.data[i + 2] as f64;
+            n += 1.0;
+        }
+    }
+    sum / n
+}
