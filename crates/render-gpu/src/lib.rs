@@ -42,7 +42,7 @@ pub use map::MapSpec;
 pub use materials::GpuMaterial;
 pub use renderer::{
     Camera, DisplaySettings, FrameImages, LampState, MAX_MOVING_VEHICLES, MemoryReport, PassTimes,
-    RenderConfig, Renderer, Triangle,
+    PixelReading, RenderConfig, Renderer, Triangle,
 };
 pub use scene_input::{SceneInput, from_scene};
 

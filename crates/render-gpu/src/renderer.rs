@@ -249,6 +249,26 @@ fn m4(m: DMat4) -> [[f32; 4]; 4] {
     m.as_mat4().to_cols_array_2d()
 }
 
+/// The float targets at one pixel ([`Renderer::read_pixel`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PixelReading {
+    /// Illuminance E, lux.
+    pub illuminance_lx: f32,
+    /// Luminance, linear RGB cd/m² and Y.
+    pub luminance: [f32; 4],
+    /// World position of the surface seen there, m (None: background).
+    pub position_m: Option<[f32; 3]>,
+}
+
+/// G-buffer position texel → world position, NaN where the background was hit.
+fn position_or_nan(q: &[f32; 4]) -> [f32; 3] {
+    if q[3] < 0.5 {
+        [f32::NAN; 3]
+    } else {
+        [q[0], q[1], q[2]]
+    }
+}
+
 /// Readback of one frame's measurement and display targets.
 pub struct FrameImages {
     pub width: u32,
@@ -1566,92 +1586,150 @@ impl Renderer {
             .map_err(|e| GpuError::Device(format!("waiting for the GPU: {e}")))
     }
 
-    /// Renders one frame and reads every target back.
+    /// Renders a frame and reads every target back (measurement, display and geometry images).
     pub fn render_and_read(&mut self) -> Result<FrameImages, GpuError> {
         self.render()?;
-        let e: Vec<f32> = self.read_texture(&self.out_e, 4)?;
-        let l: Vec<[f32; 4]> = self.read_texture(&self.out_l, 16)?;
-        let d: Vec<[u8; 4]> = self.read_texture(&self.out_display, 4)?;
-        let p: Vec<[f32; 4]> = self.read_texture(&self.g_position, 16)?;
-        let n: Vec<[f32; 4]> = self.read_texture(&self.g_normal, 16)?;
+        let (w, h) = (self.cfg.width, self.cfg.height);
+        let [e, l, d, p, n] = self.read_region(
+            [
+                (&self.out_e, 4),
+                (&self.out_l, 16),
+                (&self.out_display, 4),
+                (&self.g_position, 16),
+                (&self.g_normal, 16),
+            ],
+            [0, 0],
+            [w, h],
+        )?;
+        let e: Vec<f32> = bytemuck::pod_collect_to_vec(&e);
+        let l: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&l);
+        let d: Vec<[u8; 4]> = bytemuck::pod_collect_to_vec(&d);
+        let p: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&p);
+        let n: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&n);
         Ok(FrameImages {
-            width: self.cfg.width,
-            height: self.cfg.height,
+            width: w,
+            height: h,
             illuminance_lx: e,
             luminance: l,
             display_rgba8: d,
-            position_m: p
-                .iter()
-                .map(|q| {
-                    if q[3] < 0.5 {
-                        [f32::NAN; 3]
-                    } else {
-                        [q[0], q[1], q[2]]
-                    }
-                })
-                .collect(),
+            position_m: p.iter().map(position_or_nan).collect(),
             normal: n.iter().map(|q| oct_decode(q[0], q[1])).collect(),
             geometric_normal: n.iter().map(|q| oct_decode(q[2], q[3])).collect(),
         })
     }
 
-    fn read_texture<T: Pod>(
-        &self,
-        tex: &wgpu::Texture,
-        texel_bytes: u32,
-    ) -> Result<Vec<T>, GpuError> {
+    /// Renders a frame and reads back only the display image (what a window shows): one 8-bit
+    /// target instead of five, most of the frame time of a window on the software driver. The
+    /// returned images have `display_rgba8` filled and every other image empty; the float
+    /// targets of this frame stay readable with [`Renderer::read_pixel`].
+    pub fn render_and_read_display(&mut self) -> Result<FrameImages, GpuError> {
+        self.render()?;
         let (w, h) = (self.cfg.width, self.cfg.height);
-        let row = w * texel_bytes;
-        let padded =
-            row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-        let buf = self.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("readback"),
-            size: padded as u64 * h as u64,
-            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-            mapped_at_creation: false,
-        });
+        let [d] = self.read_region([(&self.out_display, 4)], [0, 0], [w, h])?;
+        Ok(FrameImages {
+            width: w,
+            height: h,
+            illuminance_lx: Vec::new(),
+            luminance: Vec::new(),
+            display_rgba8: bytemuck::pod_collect_to_vec(&d),
+            position_m: Vec::new(),
+            normal: Vec::new(),
+            geometric_normal: Vec::new(),
+        })
+    }
+
+    /// The last frame's float targets at one pixel (a lux meter); `None` outside the image.
+    pub fn read_pixel(&self, [x, y]: [u32; 2]) -> Result<Option<PixelReading>, GpuError> {
+        if x >= self.cfg.width || y >= self.cfg.height {
+            return Ok(None);
+        }
+        let [e, l, p] = self.read_region(
+            [(&self.out_e, 4), (&self.out_l, 16), (&self.g_position, 16)],
+            [x, y],
+            [1, 1],
+        )?;
+        let e: f32 = bytemuck::pod_read_unaligned(&e);
+        let l: [f32; 4] = bytemuck::pod_read_unaligned(&l);
+        let p: [f32; 4] = bytemuck::pod_read_unaligned(&p);
+        let p = position_or_nan(&p);
+        Ok(Some(PixelReading {
+            illuminance_lx: e,
+            luminance: l,
+            position_m: p[0].is_finite().then_some(p),
+        }))
+    }
+
+    /// Copies the same region of several targets to the CPU in one submission (one wait): tightly
+    /// packed rows, top to bottom, per target.
+    fn read_region<const N: usize>(
+        &self,
+        targets: [(&wgpu::Texture, u32); N],
+        [x0, y0]: [u32; 2],
+        [w, h]: [u32; 2],
+    ) -> Result<[Vec<u8>; N], GpuError> {
         let mut enc = self.device.create_command_encoder(&Default::default());
-        enc.copy_texture_to_buffer(
-            wgpu::TexelCopyTextureInfo {
-                texture: tex,
-                mip_level: 0,
-                origin: wgpu::Origin3d::ZERO,
-                aspect: wgpu::TextureAspect::All,
-            },
-            wgpu::TexelCopyBufferInfo {
-                buffer: &buf,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(padded),
-                    rows_per_image: Some(h),
+        let bufs = targets.map(|(tex, texel_bytes)| {
+            let row = w * texel_bytes;
+            let padded = row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
+                * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+            let buf = self.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("readback"),
+                size: padded as u64 * h as u64,
+                usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+                mapped_at_creation: false,
+            });
+            enc.copy_texture_to_buffer(
+                wgpu::TexelCopyTextureInfo {
+                    texture: tex,
+                    mip_level: 0,
+                    origin: wgpu::Origin3d { x: x0, y: y0, z: 0 },
+                    aspect: wgpu::TextureAspect::All,
                 },
-            },
-            wgpu::Extent3d {
-                width: w,
-                height: h,
-                depth_or_array_layers: 1,
-            },
-        );
+                wgpu::TexelCopyBufferInfo {
+                    buffer: &buf,
+                    layout: wgpu::TexelCopyBufferLayout {
+                        offset: 0,
+                        bytes_per_row: Some(padded),
+                        rows_per_image: Some(h),
+                    },
+                },
+                wgpu::Extent3d {
+                    width: w,
+                    height: h,
+                    depth_or_array_layers: 1,
+                },
+            );
+            (buf, row as usize, padded as usize)
+        });
         self.queue.submit([enc.finish()]);
         let (tx, rx) = std::sync::mpsc::channel();
-        buf.map_async(wgpu::MapMode::Read, .., move |r| {
-            let _ = tx.send(r);
-        });
-        self.wait()?;
-        rx.recv()
-            .map_err(|_| GpuError::Device("readback was dropped".into()))?
-            .map_err(|e| GpuError::Device(format!("mapping the readback buffer: {e}")))?;
-        let view = buf
-            .get_mapped_range(..)
-            .map_err(|e| GpuError::Device(format!("readback: {e:?}")))?;
-        let mut out: Vec<T> = Vec::with_capacity((w * h) as usize);
-        for y in 0..h as usize {
-            let start = y * padded as usize;
-            out.extend_from_slice(bytemuck::cast_slice(&view[start..start + row as usize]));
+        for (buf, _, _) in &bufs {
+            let tx = tx.clone();
+            buf.map_async(wgpu::MapMode::Read, .., move |r| {
+                let _ = tx.send(r);
+            });
         }
-        drop(view);
-        buf.unmap();
-        Ok(out)
+        drop(tx);
+        self.wait()?;
+        for _ in 0..N {
+            rx.recv()
+                .map_err(|_| GpuError::Device("readback was dropped".into()))?
+                .map_err(|e| GpuError::Device(format!("mapping the readback buffer: {e}")))?;
+        }
+        let mut out = Vec::with_capacity(N);
+        for (buf, row, padded) in &bufs {
+            let view = buf
+                .get_mapped_range(..)
+                .map_err(|e| GpuError::Device(format!("readback: {e:?}")))?;
+            let mut bytes = Vec::with_capacity(row * h as usize);
+            for y in 0..h as usize {
+                bytes.extend_from_slice(&view[y * padded..y * padded + row]);
+            }
+            drop(view);
+            buf.unmap();
+            out.push(bytes);
+        }
+        Ok(out.try_into().expect("one image per target"))
     }
 }
 

@@ -155,3 +155,49 @@ fn every_display_setting_matches_colorimetry_frame_by_frame() {
         }
     }
 }
+
+/// The window path's display-only readback and the lux meter's one-pixel read give exactly what
+/// the full readback gives for the same frame.
+#[test]
+fn display_only_readback_and_pixel_reads_agree_with_the_full_readback() {
+    let Some(ctx) = test_context() else { return };
+    let cfg = RenderConfig {
+        width: 96,
+        height: 54,
+        variant: Variant::Map2d,
+        ..Default::default()
+    };
+    let tris = ground(-5.0, 120.0, 30.0, 0);
+    let profiles = [low_beam(30000.0)];
+    let mut r =
+        Renderer::new(&ctx, cfg, &tris, &[GpuMaterial::lambert(0.3)], &profiles, 1).unwrap();
+    r.set_camera(driver_camera());
+    r.set_lamps(&[lamp(DVec3::new(0.0, 0.0, 0.65), 0.0, 0.6, 0, 1.0)])
+        .unwrap();
+    let full = r.render_and_read().unwrap();
+    let display = r.render_and_read_display().unwrap();
+    assert_eq!(display.display_rgba8, full.display_rgba8);
+    assert!(display.illuminance_lx.is_empty() && display.position_m.is_empty());
+    let (mut sky, mut lit) = (0, 0);
+    for (x, y) in [(0, 0), (48, 5), (48, 40), (10, 50), (95, 53), (60, 30)] {
+        let i = (y * 96 + x) as usize;
+        let px = r.read_pixel([x, y]).unwrap().unwrap();
+        assert_eq!(px.illuminance_lx, full.illuminance_lx[i]);
+        assert_eq!(px.luminance, full.luminance[i]);
+        match px.position_m {
+            Some(p) => {
+                assert_eq!(p, full.position_m[i]);
+                lit += (px.illuminance_lx > 1.0) as usize;
+            }
+            None => {
+                assert!(full.position_m[i][0].is_nan());
+                sky += 1;
+            }
+        }
+    }
+    assert!(
+        sky >= 1 && lit >= 1,
+        "sky {sky}, lit {lit}: the probes cover both"
+    );
+    assert_eq!(r.read_pixel([96, 0]).unwrap(), None);
+}

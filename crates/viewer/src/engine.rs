@@ -262,7 +262,11 @@ pub struct Engine {
     built_world_from_vehicle: Vec<glam::DMat4>,
     pub adapter_name: String,
     pub timing_on: bool,
+    /// The last frame's images: the display image only, unless `full_readback` is set.
     pub last: Option<FrameImages>,
+    /// Read every target back each frame (tests, tools); off for the window, which needs only the
+    /// display image (the lux meter reads its pixel from the float targets on its own).
+    pub full_readback: bool,
     pub cpu_frame_ms: f64,
     pub gpu_passes: Option<render_gpu::PassTimes>,
     pub meter: Option<MeterReading>,
@@ -407,6 +411,7 @@ impl Engine {
             adapter_name: ctx.adapter_name.clone(),
             timing_on,
             last: None,
+            full_readback: false,
             cpu_frame_ms: 0.0,
             gpu_passes: None,
             meter: None,
@@ -586,7 +591,11 @@ impl Engine {
         ))?;
         self.renderer.set_camera(self.camera());
         let t0 = Instant::now();
-        let img = self.renderer.render_and_read()?;
+        let img = if self.full_readback {
+            self.renderer.render_and_read()?
+        } else {
+            self.renderer.render_and_read_display()?
+        };
         self.cpu_frame_ms = t0.elapsed().as_secs_f64() * 1e3;
         if self.timing_on {
             self.gpu_passes = self.renderer.pass_times().ok().flatten();
@@ -606,15 +615,11 @@ impl Engine {
     }
 
     fn read_meter(&self, [x, y]: [u32; 2]) -> Option<MeterReading> {
-        let img = self.last.as_ref()?;
-        if x >= img.width || y >= img.height {
-            return None;
-        }
-        let i = (y * img.width + x) as usize;
-        let p = img.position_m[i];
-        let point_m = p[0]
-            .is_finite()
-            .then(|| DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64));
+        self.last.as_ref()?; // nothing rendered yet
+        let px = self.renderer.read_pixel([x, y]).ok().flatten()?;
+        let point_m = px
+            .position_m
+            .map(|p| DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64));
         let lamps = match point_m {
             Some(q) => self
                 .scene
@@ -632,8 +637,8 @@ impl Engine {
         };
         Some(MeterReading {
             pixel: [x, y],
-            illuminance_lx: img.illuminance_lx[i],
-            luminance_cd_m2: img.luminance[i][3],
+            illuminance_lx: px.illuminance_lx,
+            luminance_cd_m2: px.luminance[3],
             point_m,
             lamps,
         })
@@ -743,6 +748,7 @@ mod tests {
             size: [160, 90],
         };
         let mut e = Engine::new(&ctx, opts).unwrap();
+        e.full_readback = true; // pixels_on_body reads the positions
         let ego = e.ego.unwrap();
         e.mode = CameraMode::Chase;
         e.frame(0.0).unwrap();

@@ -529,6 +529,9 @@ struct GpuSink {
     hidden_vehicle: Option<u32>,
     /// Keep the last frame's images (tests).
     keep_images: bool,
+    /// Read every target back (tests); otherwise only the display image, all that the frame
+    /// checksum, the saved frames and a window use.
+    full_readback: bool,
     last_images: Vec<render_gpu::FrameImages>,
 }
 
@@ -658,6 +661,7 @@ impl GpuSink {
             save_frames: args.save_frames,
             hidden_vehicle: cave.and_then(|c| walls_ride_on_vehicle(c, rig_own)),
             keep_images: false,
+            full_readback: false,
             last_images: Vec::new(),
         })
     }
@@ -723,7 +727,11 @@ impl FrameSink for GpuSink {
             view.renderer.set_vehicle_transforms(&moved)?;
             view.renderer.set_camera(camera);
             view.renderer.set_display(view.display);
-            let img = view.renderer.render_and_read()?;
+            let img = if self.full_readback {
+                view.renderer.render_and_read()?
+            } else {
+                view.renderer.render_and_read_display()?
+            };
             for px in &img.display_rgba8 {
                 for b in px {
                     hash ^= *b as u64;
@@ -897,6 +905,7 @@ mod tests {
         a.size = "128x72".into();
         let mut sink = GpuSink::with_context(&ctx, rig, &a, None).unwrap();
         sink.keep_images = true;
+        sink.full_readback = true;
         let count_in = |sink: &GpuSink, vehicle_from_world: glam::DMat4| {
             let img = &sink.last_images[0];
             img.position_m
@@ -965,6 +974,7 @@ mod tests {
         a.renderer = "gpu".into();
         let mut sink = GpuSink::with_context(&ctx, rig, &a, Some(&cave)).unwrap();
         sink.keep_images = true;
+        sink.full_readback = true;
         let state = SimState {
             eye: Some(sim_link::receiver::Eye {
                 frame: sim_link::protocol::EyeFrame::Vehicle,
