@@ -1526,8 +1526,11 @@ impl Renderer {
             let ev = self.out_e.create_view(&Default::default());
             let lv = self.out_l.create_view(&Default::default());
             let dv = self.out_display.create_view(&Default::default());
+            // No clear: the surface and background pipelines together write every pixel (the
+            // depth tests `1 > stored` and `1 == stored` cover the depth range [0, 1]), and a clear
+            // is a full write of all three targets on a software rasteriser.
             let ops = wgpu::Operations {
-                load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                load: wgpu::LoadOp::Load,
                 store: wgpu::StoreOp::Store,
             };
             let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
