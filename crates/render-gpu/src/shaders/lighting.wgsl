@@ -13,9 +13,9 @@
 //   2 = volume3d (I/r² volume over (map u, map v, ln r), four paired loads + trilinear weights in f32).
 
 override VARIANT: u32 = 0u;
-// Specialisation constants (renderer.rs `Specialisation`): every choice that is the same for all
-// pixels of a frame is a pipeline constant, so the compiler removes the branches not taken. (A
-// software rasteriser runs both sides of every branch, uniform or not, for all pixels.)
+// Specialisation constants (renderer.rs `FixedSpecialisation`, `DisplayKey`): every choice that
+// is the same for all pixels of a frame is a pipeline constant, so the compiler removes the
+// branches not taken. (A software rasteriser runs both sides of every branch, uniform or not.)
 override SHADOWS: bool = true;
 // 0 display mapping of L, 1 false colour of L (photopic Y), 2 false colour of E
 override DISPLAY_MODE: u32 = 0u;

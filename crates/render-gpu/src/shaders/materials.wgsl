@@ -12,8 +12,9 @@
 
 const RETRO_COS_VIEW_MIN: f32 = 0.01;
 
-// Specialisation constants (renderer.rs): false when no material of the scene has the term, so
-// the compiler drops it (a software rasteriser would otherwise evaluate it for every pixel).
+// Specialisation constants (renderer.rs `FixedSpecialisation`): false when no material of the
+// scene has the term, so the compiler drops it (a software rasteriser would otherwise evaluate it
+// for every pixel).
 override MAT_SPECULAR: bool = true; // some F0 > 0
 override MAT_RETRO: bool = true; // some R_L > 0 or R_A > 0
 override MAT_GBETA: bool = true; // some m ≠ 0
