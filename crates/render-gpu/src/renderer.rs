@@ -330,6 +330,7 @@ pub struct Renderer {
     camera_buffer: wgpu::Buffer,
     frame_buffer: wgpu::Buffer,
     lamp_buffer: wgpu::Buffer,
+    lamp_binding: shaders::LampBinding,
     shadow_view_buffer: wgpu::Buffer,
     /// `moved_from_built` per vehicle (gbuffer.wgsl / shadow.wgsl), [`MAX_MOVING_VEHICLES`] of them.
     vehicle_buffer: wgpu::Buffer,
@@ -1165,6 +1166,7 @@ impl Renderer {
             camera_buffer,
             frame_buffer,
             lamp_buffer,
+            lamp_binding,
             shadow_view_buffer,
             vehicle_buffer,
             lamp_count,
@@ -1263,6 +1265,11 @@ impl Renderer {
             gbuffer_ms: ms(v[2], v[3]),
             lighting_ms: ms(v[4], v[5]),
         }))
+    }
+
+    /// Where the lighting pass reads the lamps from (a uniform buffer when they fit).
+    pub fn lamp_binding(&self) -> shaders::LampBinding {
+        self.lamp_binding
     }
 
     pub fn config(&self) -> &RenderConfig {

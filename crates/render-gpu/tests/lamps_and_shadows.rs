@@ -142,6 +142,10 @@ fn run(count: usize, variant: Variant, frames: usize) {
         count,
     )
     .unwrap();
+    assert_eq!(
+        r.lamp_binding(),
+        render_gpu::shaders::LampBinding::Uniform(count)
+    );
     r.set_camera(driver_camera());
     for frame in 0..frames {
         let lamps = lamp_row(count, frame);
@@ -312,4 +316,59 @@ fn vehicle_bodies_move_with_their_transforms() {
             "median {med} p99 {p99} n {n}"
         );
     }
+}
+
+/// More lamps than fit a uniform binding (64 KiB / 176 B ≈ 372): the lamps go to a storage
+/// buffer (`shaders::LampBinding::Storage`), with the same results as the independent evaluation.
+#[test]
+fn lamps_beyond_the_uniform_limit_use_a_storage_buffer() {
+    let Some(ctx) = test_context() else { return };
+    let count = 400;
+    let case = Case { boxes: Vec::new() };
+    let profiles = [low_beam(40000.0), low_beam(25000.0)];
+    let cfg = RenderConfig {
+        width: 160,
+        height: 90,
+        variant: Variant::Map2d,
+        shadows: false,
+        shadow_resolution: 16,
+        ..Default::default()
+    };
+    let mut r = Renderer::new(
+        &ctx,
+        cfg,
+        &case.triangles(),
+        &[GpuMaterial::lambert(0.3)],
+        &profiles,
+        count,
+    )
+    .unwrap();
+    assert_eq!(r.lamp_binding(), render_gpu::shaders::LampBinding::Storage);
+    r.set_camera(driver_camera());
+    let lamps = lamp_row(count, 0);
+    r.set_lamps(&lamps).unwrap();
+    let img = r.render_and_read().unwrap();
+    let mut pairs = Vec::new();
+    for i in 0..img.illuminance_lx.len() {
+        let p = img.position_m[i];
+        if p[0].is_nan() {
+            continue;
+        }
+        let nn = img.normal[i];
+        let (e, _) = case.cpu(
+            &profiles,
+            &lamps,
+            DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64),
+            DVec3::new(nn[0] as f64, nn[1] as f64, nn[2] as f64),
+        );
+        if e >= 1.0 {
+            pairs.push((img.illuminance_lx[i] as f64, e));
+        }
+    }
+    let (med, p99, n) = rel_stats(&pairs);
+    eprintln!("{count} lamps (storage buffer): median {med:.1e} p99 {p99:.1e} over {n} px");
+    assert!(
+        n > 1000 && med < 0.01 && p99 < 0.05,
+        "median {med} p99 {p99} n {n}"
+    );
 }
