@@ -17,7 +17,7 @@ use render_gpu::{
 };
 
 enum Cpu {
-    Mapped(DisplayMapping),
+    Mapped(Box<DisplayMapping>),
     FalseL(FalseColor),
     FalseE(FalseColor),
 }
@@ -42,7 +42,7 @@ impl Cpu {
 }
 
 fn mapping(exposure: Exposure, tone_curve: ToneCurve, output: &str) -> Cpu {
-    Cpu::Mapped(
+    Cpu::Mapped(Box::new(
         DisplayMapping::new(colorimetry::display::DisplaySettings {
             exposure,
             tone_curve,
@@ -50,7 +50,7 @@ fn mapping(exposure: Exposure, tone_curve: ToneCurve, output: &str) -> Cpu {
             ..Default::default()
         })
         .unwrap(),
-    )
+    ))
 }
 
 #[test]
@@ -58,7 +58,7 @@ fn every_display_setting_matches_colorimetry_frame_by_frame() {
     let Some(ctx) = test_context() else { return };
     let log = BrightnessScale::Log;
     let settings = [
-        Cpu::Mapped(DisplayMapping::new(Default::default()).unwrap()),
+        Cpu::Mapped(Box::new(DisplayMapping::new(Default::default()).unwrap())),
         mapping(
             Exposure::Ev(1.0),
             ToneCurve::ReinhardExtended { white: 4.0 },
