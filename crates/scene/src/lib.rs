@@ -115,6 +115,20 @@ impl Scene {
         self.views.iter().map(|v| v.name.as_str()).collect()
     }
 
+    /// Index of the view called `name`, or an error that lists the scene's views (for a
+    /// command-line `--view`).
+    pub fn view_index(&self, name: &str) -> Result<usize, String> {
+        self.views
+            .iter()
+            .position(|v| v.name == name)
+            .ok_or_else(|| {
+                format!(
+                    "--view {name:?}: the scene's views are {:?}",
+                    self.view_names()
+                )
+            })
+    }
+
     /// Moves a vehicle: updates its `world_from_vehicle`, the `world_from_lamp` of its lamps, its
     /// body meshes and the views riding on it. Cheap (no reload); the viewer and simulator call
     /// it per frame. Out-of-range ids are ignored.

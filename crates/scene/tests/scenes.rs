@@ -139,7 +139,13 @@ fn country_road_places_what_it_says() {
         "oncoming-driver",
     ] {
         assert!(s.view_by_name(v).is_some(), "view {v}");
+        assert_eq!(s.views[s.view_index(v).unwrap()].name, v);
     }
+    let err = s.view_index("drivr").unwrap_err();
+    assert!(
+        err.contains("\"drivr\"") && err.contains("\"driver\"") && err.contains("\"chase\""),
+        "{err}"
+    );
     let eye = s.view_by_name("driver").unwrap().eye_m();
     assert!((eye - DVec3::new(20.0 - 1.9, -1.75 + 0.37, 1.2)).length() < 1e-9);
 }

@@ -337,18 +337,7 @@ impl Engine {
         let scene = scene::load(&opts.scene_path)
             .with_context(|| format!("loading scene {}", opts.scene_path.display()))?;
         let start_view = match &opts.view {
-            Some(name) => Some(
-                scene
-                    .views
-                    .iter()
-                    .position(|v| &v.name == name)
-                    .with_context(|| {
-                        format!(
-                            "--view {name:?}: the scene's views are {:?}",
-                            scene.view_names()
-                        )
-                    })?,
-            ),
+            Some(name) => Some(scene.view_index(name).map_err(anyhow::Error::msg)?),
             None => None,
         };
         let ego = start_view

@@ -622,16 +622,7 @@ impl GpuSink {
                 }
                 let scene = &rig.scene;
                 let idx = match &args.view {
-                    Some(name) => scene
-                        .views
-                        .iter()
-                        .position(|v| &v.name == name)
-                        .with_context(|| {
-                            format!(
-                                "--view {name:?}: the scene's views are {:?}",
-                                scene.view_names()
-                            )
-                        })?,
+                    Some(name) => scene.view_index(name).map_err(anyhow::Error::msg)?,
                     None => scene
                         .views
                         .iter()
