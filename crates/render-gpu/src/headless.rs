@@ -41,15 +41,7 @@ pub fn render_view(
         return render_dark(scene, view, width, height, &ctx, start);
     }
     let img = render_input_frame(&ctx, scene, &input, view, width, height, shadows, variant)?;
-    Ok(ViewImages {
-        width,
-        height,
-        illuminance_lx: img.illuminance_lx,
-        luminance_cd_m2: img.luminance.iter().map(|p| p[3]).collect(),
-        rgb: img.luminance.iter().map(|p| [p[0], p[1], p[2]]).collect(),
-        adapter: ctx.adapter_name.clone(),
-        seconds: start.elapsed().as_secs_f64(),
-    })
+    Ok(view_images(img, &ctx, start))
 }
 
 /// Builds a renderer for `scene` on `ctx` and renders `view` once: the raw 32-bit images
@@ -136,13 +128,18 @@ fn render_dark(
     r.set_camera(Camera::from_view(view, width, height));
     r.set_lamps(&[])?;
     let img = r.render_and_read()?;
-    Ok(ViewImages {
-        width,
-        height,
+    Ok(view_images(img, ctx, start))
+}
+
+/// The CLI's images of one read-back frame.
+fn view_images(img: FrameImages, ctx: &GpuContext, start: Instant) -> ViewImages {
+    ViewImages {
+        width: img.width,
+        height: img.height,
         illuminance_lx: img.illuminance_lx,
         luminance_cd_m2: img.luminance.iter().map(|p| p[3]).collect(),
         rgb: img.luminance.iter().map(|p| [p[0], p[1], p[2]]).collect(),
         adapter: ctx.adapter_name.clone(),
         seconds: start.elapsed().as_secs_f64(),
-    })
+    }
 }
