@@ -199,7 +199,6 @@ struct FrameU {
     info: [u32; 4],
     map_size: [u32; 4],
     vol_params: [f32; 4],
-    display_mode: [u32; 4],
     env: [f32; 4],
     disp: colorimetry::display::DisplayParamsGpu,
     fc: colorimetry::display::FalseColorParamsGpu,
@@ -1363,23 +1362,19 @@ impl Renderer {
             Variant::Volume3d => (self.cfg.volume_angles.width, self.cfg.volume_angles.height),
             _ => (self.cfg.map.width, self.cfg.map.height),
         };
-        let (mode, disp, fc) = match self.display {
-            DisplaySettings::Mapped(d) => (0, d, Zeroable::zeroed()),
-            DisplaySettings::FalseColorLuminance(f) => (1, Zeroable::zeroed(), f),
-            DisplaySettings::FalseColorIlluminance(f) => (2, Zeroable::zeroed(), f),
+        // the display mode and its switches are pipeline constants (`DisplayKey`)
+        let (disp, fc) = match self.display {
+            DisplaySettings::Mapped(d) => (d, Zeroable::zeroed()),
+            DisplaySettings::FalseColorLuminance(f) | DisplaySettings::FalseColorIlluminance(f) => {
+                (Zeroable::zeroed(), f)
+            }
         };
         let frame = FrameU {
-            display_mode: [mode, 0, 0, 0],
             disp,
             fc,
             clip_from_world: m4(clip),
             eye_world: eye,
-            info: [
-                self.cfg.width,
-                self.cfg.height,
-                self.lamps.len() as u32,
-                self.cfg.shadows as u32,
-            ],
+            info: [self.cfg.width, self.cfg.height, self.lamps.len() as u32, 0],
             map_size: [mw, mh, self.cfg.volume_slices.max(2), 0],
             vol_params: [
                 self.cfg.volume_range_m[0].ln() as f32,

@@ -30,15 +30,12 @@ override FC_MAP: u32 = 0u;
 struct Frame {
     clip_from_world: mat4x4<f32>,
     eye_world: vec4<f32>,
-    // x: width, y: height, z: lamp count, w: shadows on (1) / off (0) (the pass reads SHADOWS)
+    // x: width, y: height, z: lamp count, w unused (shadows on/off: the constant SHADOWS)
     info: vec4<u32>,
     // x,y = map2d (or volume3d angle) texture size in texels, z = volume r slices per profile
     map_size: vec4<u32>,
     // volume: x = ln r_min, y = ln r_max, z = slices per profile (f32), w unused
     vol_params: vec4<f32>,
-    // display: x = 0 display mapping of L, 1 false colour of L (photopic Y), 2 false colour of E
-    // (kept for readers of the uniform; the pass is specialised on it: DISPLAY_MODE)
-    display_mode: vec4<u32>,
     // x = sky luminance (cd/m², background), y = ambient illuminance (lx, luminance only)
     env: vec4<f32>,
     disp: DisplayParams,
