@@ -31,6 +31,7 @@ pub mod context;
 pub mod headless;
 pub mod map;
 pub mod materials;
+pub mod readback;
 pub mod renderer;
 pub mod sample;
 pub mod scene_input;

@@ -11,6 +11,7 @@ use wgpu::util::DeviceExt;
 use crate::context::GpuContext;
 use crate::map::MapSpec;
 use crate::materials::GpuMaterial;
+use crate::readback::PendingRead;
 use crate::{GpuError, Variant, shaders, shadow};
 
 /// One world-space triangle with its material index (into the materials given to the renderer)
@@ -1669,72 +1670,15 @@ impl Renderer {
     fn read_region<const N: usize>(
         &self,
         targets: [(&wgpu::Texture, u32); N],
-        [x0, y0]: [u32; 2],
-        [w, h]: [u32; 2],
+        origin: [u32; 2],
+        size: [u32; 2],
     ) -> Result<[Vec<u8>; N], GpuError> {
         let mut enc = self.device.create_command_encoder(&Default::default());
-        let bufs = targets.map(|(tex, texel_bytes)| {
-            let row = w * texel_bytes;
-            let padded = row.div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
-                * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-            let buf = self.device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("readback"),
-                size: padded as u64 * h as u64,
-                usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-                mapped_at_creation: false,
-            });
-            enc.copy_texture_to_buffer(
-                wgpu::TexelCopyTextureInfo {
-                    texture: tex,
-                    mip_level: 0,
-                    origin: wgpu::Origin3d { x: x0, y: y0, z: 0 },
-                    aspect: wgpu::TextureAspect::All,
-                },
-                wgpu::TexelCopyBufferInfo {
-                    buffer: &buf,
-                    layout: wgpu::TexelCopyBufferLayout {
-                        offset: 0,
-                        bytes_per_row: Some(padded),
-                        rows_per_image: Some(h),
-                    },
-                },
-                wgpu::Extent3d {
-                    width: w,
-                    height: h,
-                    depth_or_array_layers: 1,
-                },
-            );
-            (buf, row as usize, padded as usize)
+        let reads = targets.map(|(tex, texel_bytes)| {
+            PendingRead::record(&self.device, &mut enc, tex, origin, size, texel_bytes)
         });
         self.queue.submit([enc.finish()]);
-        let (tx, rx) = std::sync::mpsc::channel();
-        for (buf, _, _) in &bufs {
-            let tx = tx.clone();
-            buf.map_async(wgpu::MapMode::Read, .., move |r| {
-                let _ = tx.send(r);
-            });
-        }
-        drop(tx);
-        self.wait()?;
-        for _ in 0..N {
-            rx.recv()
-                .map_err(|_| GpuError::Device("readback was dropped".into()))?
-                .map_err(|e| GpuError::Device(format!("mapping the readback buffer: {e}")))?;
-        }
-        let mut out = Vec::with_capacity(N);
-        for (buf, row, padded) in &bufs {
-            let view = buf
-                .get_mapped_range(..)
-                .map_err(|e| GpuError::Device(format!("readback: {e:?}")))?;
-            let mut bytes = Vec::with_capacity(row * h as usize);
-            for y in 0..h as usize {
-                bytes.extend_from_slice(&view[y * padded..y * padded + row]);
-            }
-            drop(view);
-            buf.unmap();
-            out.push(bytes);
-        }
-        Ok(out.try_into().expect("one image per target"))
+        PendingRead::finish(&self.device, reads)
     }
 }
 

@@ -7,6 +7,7 @@ use std::sync::Arc;
 
 use anyhow::{Context, anyhow};
 use render_gpu::GpuContext;
+use render_gpu::readback::PendingRead;
 use winit::event::WindowEvent;
 use winit::event_loop::ActiveEventLoop;
 use winit::window::Window;
@@ -307,70 +308,25 @@ impl EguiWindow {
             self.egui_renderer.render(&mut pass, jobs, &screen);
         }
         let (w, h) = (frame.texture.width(), frame.texture.height());
-        let padded = (4 * w).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
-            * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-        let readback = (capture && s.can_capture).then(|| {
-            let buf = ctx.device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("window capture"),
-                size: padded as u64 * h as u64,
-                usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-                mapped_at_creation: false,
-            });
-            enc.copy_texture_to_buffer(
-                frame.texture.as_image_copy(),
-                wgpu::TexelCopyBufferInfo {
-                    buffer: &buf,
-                    layout: wgpu::TexelCopyBufferLayout {
-                        offset: 0,
-                        bytes_per_row: Some(padded),
-                        rows_per_image: Some(h),
-                    },
-                },
-                wgpu::Extent3d {
-                    width: w,
-                    height: h,
-                    depth_or_array_layers: 1,
-                },
-            );
-            buf
-        });
+        let readback = (capture && s.can_capture)
+            .then(|| PendingRead::record(&ctx.device, &mut enc, &frame.texture, [0, 0], [w, h], 4));
         ctx.queue.submit(extra.into_iter().chain([enc.finish()]));
         s.window.pre_present_notify();
         ctx.queue.present(frame);
-        let Some(buf) = readback else {
+        let Some(read) = readback else {
             return Ok(None);
         };
-        let (tx, rx) = std::sync::mpsc::channel();
-        buf.map_async(wgpu::MapMode::Read, .., move |r| {
-            let _ = tx.send(r);
-        });
-        ctx.device
-            .poll(wgpu::PollType::Wait {
-                submission_index: None,
-                timeout: None,
-            })
-            .map_err(|e| anyhow!("waiting for the window capture: {e}"))?;
-        rx.recv()
-            .context("window capture dropped")?
-            .map_err(|e| anyhow!("mapping the window capture: {e}"))?;
+        let [data] =
+            PendingRead::finish(&ctx.device, [read]).map_err(|e| anyhow!("window capture: {e}"))?;
         let bgra = s.config.format == wgpu::TextureFormat::Bgra8Unorm;
         let mut rgb = Vec::with_capacity((3 * w * h) as usize);
-        {
-            let data = buf
-                .get_mapped_range(..)
-                .map_err(|e| anyhow!("window capture: {e:?}"))?;
-            for y in 0..h as usize {
-                let row = &data[y * padded as usize..][..4 * w as usize];
-                for px in row.chunks_exact(4) {
-                    if bgra {
-                        rgb.extend_from_slice(&[px[2], px[1], px[0]]);
-                    } else {
-                        rgb.extend_from_slice(&px[..3]);
-                    }
-                }
+        for px in data.chunks_exact(4) {
+            if bgra {
+                rgb.extend_from_slice(&[px[2], px[1], px[0]]);
+            } else {
+                rgb.extend_from_slice(&px[..3]);
             }
         }
-        buf.unmap();
         Ok(Some(Capture {
             width: w,
             height: h,
