@@ -46,3 +46,14 @@ pub struct Vehicle {
     /// ... and the same meshes in the VEHICLE frame, from which they are re-posed.
     pub body_local: Vec<Mesh>,
 }
+
+impl Vehicle {
+    /// Axis-aligned bounds (min, max) of the body meshes in the VEHICLE frame, m; `None` without
+    /// a body.
+    pub fn body_bounds_m(&self) -> Option<(DVec3, DVec3)> {
+        self.body_local
+            .iter()
+            .filter_map(Mesh::bounds_m)
+            .reduce(|(lo, hi), (a, b)| (lo.min(a), hi.max(b)))
+    }
+}

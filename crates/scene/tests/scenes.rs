@@ -471,3 +471,35 @@ fn no_drivers_eye_is_inside_a_body() {
         }
     }
 }
+
+/// The body's bounds in the vehicle frame, placed by a pose without rotation, are the bounds of
+/// the re-posed world meshes.
+#[test]
+fn body_bounds_in_the_vehicle_frame_match_the_posed_meshes() {
+    let mut s = load(&examples().join("country-road.toml")).unwrap();
+    let ego = s.vehicle_by_name("ego").unwrap();
+    let mut pose = s.vehicles[ego].pose;
+    pose.position_m = DVec3::new(37.0, -2.5, 0.25);
+    pose.attitude = scene::Euler::default();
+    pose.dynamic_pitch_rad = 0.0;
+    s.set_vehicle_pose(ego, pose);
+    let (lo, hi) = s.vehicles[ego].body_bounds_m().unwrap();
+    let (wlo, whi) = s.vehicles[ego]
+        .body_meshes
+        .iter()
+        .filter_map(|&m| s.meshes[m].bounds_m())
+        .reduce(|(a, b), (c, d)| (a.min(c), b.max(d)))
+        .unwrap();
+    assert!(
+        hi.x - lo.x > 3.0 && hi.z - lo.z > 1.0,
+        "a car-sized body: {lo} {hi}"
+    );
+    assert!(
+        (wlo - (lo + pose.position_m)).length() < 1e-9,
+        "{wlo} vs {lo}"
+    );
+    assert!(
+        (whi - (hi + pose.position_m)).length() < 1e-9,
+        "{whi} vs {hi}"
+    );
+}

@@ -701,14 +701,7 @@ mod tests {
     /// current pose (2 cm slack for f32 positions).
     fn pixels_on_body(e: &Engine, v: usize) -> usize {
         let veh = &e.scene.vehicles[v];
-        let pts = veh
-            .body_local
-            .iter()
-            .flat_map(|m| m.positions_m.iter().copied());
-        let (lo, hi) = pts.fold(
-            (DVec3::splat(f64::MAX), DVec3::splat(f64::MIN)),
-            |(a, b), p| (a.min(p), b.max(p)),
-        );
+        let (lo, hi) = veh.body_bounds_m().expect("the vehicle has a body");
         let (lo, hi) = (lo - 0.02, hi + 0.02);
         let vehicle_from_world = veh.world_from_vehicle.inverse();
         e.last

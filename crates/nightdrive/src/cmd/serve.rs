@@ -879,14 +879,7 @@ mod tests {
         let other = rig.vehicle_of_id[1];
         // The body's bounds in its vehicle frame (2 cm slack for f32 positions).
         let v = &rig.scene.vehicles[other];
-        let pts = v
-            .body_local
-            .iter()
-            .flat_map(|m| m.positions_m.iter().copied());
-        let (lo, hi) = pts.fold(
-            (DVec3::splat(f64::MAX), DVec3::splat(f64::MIN)),
-            |(a, b), p| (a.min(p), b.max(p)),
-        );
+        let (lo, hi) = v.body_bounds_m().expect("the oncoming car has a body");
         let (lo, hi) = (lo - 0.02, hi + 0.02);
         assert!(hi.x - lo.x > 2.0, "a car-sized body");
         let old_vehicle_from_world = v.world_from_vehicle.inverse();
