@@ -3,8 +3,9 @@
 //! distinct photometry profiles, like the thesis' speed table.
 //!
 //! Scene: a 400 m × 40 m road surface with 40 box obstacles (cars, posts, 480 triangles) and the
-//! lamps in a row across the front of a car at 0.6–0.75 m height, aimed 1 % down with small yaw
-//! offsets. Profiles are photometry's synthetic lamps (low beam, high beam, fog, each also
+//! lamps in the two headlamp housings of a car (left and right at y = ±0.7 m, 0.62–0.66 m high,
+//! 3 cm apart within a housing), aimed 1 % down with small yaw offsets. With the default shadow
+//! cluster radius each housing has one shadow map; `shadow_cluster_m = 0` gives one per lamp. Profiles are photometry's synthetic lamps (low beam, high beam, fog, each also
 //! mirrored for left-hand traffic) and, past six, dimmed copies: distinct data per profile.
 //! Each frame also changes every lamp's aim slightly (lamp parameters change per frame).
 
@@ -17,6 +18,23 @@ use crate::{
     Camera, GpuContext, GpuError, GpuMaterial, LampState, RenderConfig, Renderer, Triangle, Variant,
 };
 
+/// What one row measures.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BenchCase {
+    pub variant: Variant,
+    pub lamps: usize,
+    pub profiles: usize,
+    pub width: u32,
+    pub height: u32,
+    pub shadows: bool,
+    /// [`RenderConfig::shadow_cluster_m`].
+    pub shadow_cluster_m: f64,
+    /// Untimed frames before the timed ones.
+    pub warmup: usize,
+    /// Timed frames.
+    pub frames: usize,
+}
+
 /// One row of the table.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BenchRow {
@@ -26,6 +44,8 @@ pub struct BenchRow {
     pub profiles: usize,
     pub width: u32,
     pub height: u32,
+    /// Shadow maps rendered per frame (lamp clusters; 0 without shadows).
+    pub shadow_maps: usize,
     /// 1000 / median frame time.
     pub fps: f64,
     pub frame_ms_median: f64,
@@ -115,15 +135,19 @@ pub fn bench_triangles() -> Vec<Triangle> {
     t
 }
 
-/// The lamps of frame `frame` (module doc).
+/// The lamps of frame `frame` (module doc): even indices in the left housing, odd in the right.
 pub fn bench_lamps(count: usize, profiles: usize, frame: usize) -> Vec<LampState> {
+    let per_housing = count.div_ceil(2).max(1);
     (0..count)
         .map(|i| {
-            let y = -0.8 + 1.6 * (i as f64 + 0.5) / count as f64;
-            let z = 0.6 + 0.05 * (i % 4) as f64;
-            let yaw =
-                (-3.0 + 6.0 * i as f64 / count.max(2) as f64 + 0.5 * ((frame as f64) * 0.1).sin())
-                    .to_radians();
+            let (side, k) = (i % 2, i / 2);
+            let y = if side == 0 { 0.7 } else { -0.7 }
+                + 0.03 * (k as f64 - 0.5 * (per_housing as f64 - 1.0));
+            let z = 0.62 + 0.04 * (k % 2) as f64;
+            let yaw = (-3.0
+                + 6.0 * k as f64 / per_housing.max(2) as f64
+                + 0.5 * ((frame as f64) * 0.1).sin())
+            .to_radians();
             let pitch = (0.01f64).atan();
             let r = DMat3::from_rotation_z(yaw) * DMat3::from_rotation_y(pitch);
             LampState {
@@ -139,17 +163,18 @@ pub fn bench_lamps(count: usize, profiles: usize, frame: usize) -> Vec<LampState
 
 /// Runs one row: builds the renderer (timed as setup), renders `warmup` frames, then times
 /// `frames` whole frames, each submitted and waited for.
-pub fn bench_row(
-    ctx: &GpuContext,
-    variant: Variant,
-    lamps: usize,
-    profiles: usize,
-    width: u32,
-    height: u32,
-    shadows: bool,
-    warmup: usize,
-    frames: usize,
-) -> Result<BenchRow, GpuError> {
+pub fn bench_row(ctx: &GpuContext, case: &BenchCase) -> Result<BenchRow, GpuError> {
+    let BenchCase {
+        variant,
+        lamps,
+        profiles,
+        width,
+        height,
+        shadows,
+        shadow_cluster_m,
+        warmup,
+        frames,
+    } = *case;
     let t0 = Instant::now();
     let profs = bench_profiles(profiles);
     let cfg = RenderConfig {
@@ -157,6 +182,7 @@ pub fn bench_row(
         height,
         variant,
         shadows,
+        shadow_cluster_m,
         ..Default::default()
     };
     let mut r = Renderer::new(
@@ -221,6 +247,7 @@ pub fn bench_row(
         profiles,
         width,
         height,
+        shadow_maps: r.shadow_maps_rendered(),
         fps: 1e3 / median,
         frame_ms_median: median,
         frame_ms_p90: q(0.9),

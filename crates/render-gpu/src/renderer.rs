@@ -123,8 +123,12 @@ pub struct RenderConfig {
     pub height: u32,
     pub variant: Variant,
     pub shadows: bool,
-    /// Shadow map size (square, per lamp).
+    /// Shadow map size (square, per lamp cluster).
     pub shadow_resolution: u32,
+    /// Lit lamps of one vehicle within this distance of a cluster's first lamp share its shadow
+    /// map, rendered from the members' centroid (`shadow` module doc: the error bound), m.
+    /// 0: one map per lamp position.
+    pub shadow_cluster_m: f64,
     /// Candela-map size and warp (map2d).
     pub map: MapSpec,
     /// Angle part of the volume (volume3d).
@@ -143,6 +147,7 @@ impl Default for RenderConfig {
             variant: Variant::Map2d,
             shadows: true,
             shadow_resolution: 1024,
+            shadow_cluster_m: 0.25,
             map: MapSpec::default(),
             volume_angles: MapSpec {
                 width: 512,
@@ -336,6 +341,7 @@ pub struct Renderer {
     vehicle_buffer: wgpu::Buffer,
     lamp_count: usize,
     profile_extents: Vec<[f64; 4]>,
+    shadow_maps_rendered: usize,
     profile_count: usize,
     gbuffer_pipeline: wgpu::RenderPipeline,
     shadow_pipeline: wgpu::RenderPipeline,
@@ -1171,6 +1177,7 @@ impl Renderer {
             vehicle_buffer,
             lamp_count,
             profile_extents: profiles.iter().map(shadow::lit_extent).collect(),
+            shadow_maps_rendered: 0,
             profile_count: profiles.len(),
             gbuffer_pipeline,
             shadow_pipeline,
@@ -1325,6 +1332,12 @@ impl Renderer {
         self.environment = env;
     }
 
+    /// Shadow maps the last frame rendered: one per cluster of lit lamps (`shadow` module doc),
+    /// 0 without shadows.
+    pub fn shadow_maps_rendered(&self) -> usize {
+        self.shadow_maps_rendered
+    }
+
     /// Sets every lamp's state for the next frame (exactly `lamp_count` lamps).
     pub fn set_lamps(&mut self, lamps: &[LampState]) -> Result<(), GpuError> {
         if lamps.len() != self.lamp_count {
@@ -1344,7 +1357,8 @@ impl Renderer {
         Ok(())
     }
 
-    fn upload(&self) -> Result<(), GpuError> {
+    /// Writes the frame's uniforms; returns the number of shadow clusters (= shadow layers used).
+    fn upload(&self) -> Result<usize, GpuError> {
         let cam = self
             .camera
             .ok_or_else(|| GpuError::Config("no camera set".into()))?;
@@ -1375,7 +1389,7 @@ impl Renderer {
             fc,
             clip_from_world: m4(clip),
             eye_world: eye,
-            info: [self.cfg.width, self.cfg.height, self.lamps.len() as u32, 0],
+            info: [0; 4], // set below, with the lit lamp count
             map_size: [mw, mh, self.cfg.volume_slices.max(2), 0],
             vol_params: [
                 self.cfg.volume_range_m[0].ln() as f32,
@@ -1390,59 +1404,73 @@ impl Renderer {
                 0.0,
             ],
         };
-        self.queue
-            .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
+        // Lit lamps only (lamps that are off add nothing), cluster by cluster; each lamp carries
+        // its cluster's shadow projection and layer.
+        let clusters = shadow::cluster_lamps(
+            &self.lamps,
+            &self.profile_extents,
+            self.cfg.shadow_cluster_m,
+        );
         let res = self.cfg.shadow_resolution.max(16);
         let mut lamp_data = Vec::with_capacity(self.lamps.len());
-        let mut shadow_views = vec![0u8; self.lamps.len() * SHADOW_STRIDE as usize];
-        for (i, l) in self.lamps.iter().enumerate() {
-            let world_from_lamp = DMat4::from(l.world_from_lamp);
-            let lamp_from_world = world_from_lamp.inverse();
-            let ext = self.profile_extents[l.profile];
-            let shadow_clip = shadow::clip_from_lamp(ext) * lamp_from_world;
-            let offset_scale = 1.5 * shadow::texel_tan(ext, res);
-            let p = l.world_from_lamp.translation;
-            lamp_data.push(LampU {
-                lamp_from_world: m4(lamp_from_world),
-                shadow_clip_from_world: m4(shadow_clip),
-                position_world: [p.x as f32, p.y as f32, p.z as f32, offset_scale as f32],
-                rgb_scale: [
-                    (l.rgb[0] * l.scale) as f32,
-                    (l.rgb[1] * l.scale) as f32,
-                    (l.rgb[2] * l.scale) as f32,
-                    l.scale as f32,
-                ],
-                // profile, shadow layer, candela-map layer, first volume slice (see `pack_direct`)
-                ids: [
-                    l.profile as u32,
-                    i as u32,
-                    l.profile as u32,
-                    l.profile as u32 * self.cfg.volume_slices.max(2),
-                ],
-            });
+        let mut shadow_views = vec![0u8; clusters.len() * SHADOW_STRIDE as usize];
+        for (k, c) in clusters.iter().enumerate() {
+            let shadow_clip =
+                shadow::clip_from_lamp(c.extent) * DMat4::from(c.world_from_shadow.inverse());
+            let offset_scale = 1.5 * shadow::texel_tan(c.extent, res);
+            for &i in &c.members {
+                let l = &self.lamps[i];
+                let lamp_from_world = DMat4::from(l.world_from_lamp).inverse();
+                let p = l.world_from_lamp.translation;
+                lamp_data.push(LampU {
+                    lamp_from_world: m4(lamp_from_world),
+                    shadow_clip_from_world: m4(shadow_clip),
+                    position_world: [p.x as f32, p.y as f32, p.z as f32, offset_scale as f32],
+                    rgb_scale: [
+                        (l.rgb[0] * l.scale) as f32,
+                        (l.rgb[1] * l.scale) as f32,
+                        (l.rgb[2] * l.scale) as f32,
+                        l.scale as f32,
+                    ],
+                    // profile (= candela-map layer), shadow layer, unused, first volume slice
+                    // (see `pack_direct`)
+                    ids: [
+                        l.profile as u32,
+                        k as u32,
+                        0,
+                        l.profile as u32 * self.cfg.volume_slices.max(2),
+                    ],
+                });
+            }
             let m: Mat4 = shadow_clip.as_mat4();
-            let at = i * SHADOW_STRIDE as usize;
+            let at = k * SHADOW_STRIDE as usize;
             shadow_views[at..at + 64].copy_from_slice(bytemuck::cast_slice(&m.to_cols_array()));
+            let vehicle = self.lamps[c.members[0]].vehicle;
             shadow_views[at + 64..at + 68]
-                .copy_from_slice(&l.vehicle.unwrap_or(u32::MAX).to_ne_bytes());
+                .copy_from_slice(&vehicle.unwrap_or(u32::MAX).to_ne_bytes());
         }
+        let frame = FrameU {
+            info: [self.cfg.width, self.cfg.height, lamp_data.len() as u32, 0],
+            ..frame
+        };
+        self.queue
+            .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
         if !lamp_data.is_empty() {
             self.queue
                 .write_buffer(&self.lamp_buffer, 0, bytemuck::cast_slice(&lamp_data));
             self.queue
                 .write_buffer(&self.shadow_view_buffer, 0, &shadow_views);
         }
-        Ok(())
+        Ok(clusters.len())
     }
 
     /// Encodes and submits one frame (shadow maps, G-buffer, lighting + display).
     pub fn render(&mut self) -> Result<wgpu::SubmissionIndex, GpuError> {
-        self.upload()?;
+        let clusters = self.upload()?;
+        self.shadow_maps_rendered = if self.cfg.shadows { clusters } else { 0 };
         let mut enc = self.device.create_command_encoder(&Default::default());
-        let lit: Vec<usize> = if self.cfg.shadows {
-            (0..self.lamps.len())
-                .filter(|&i| self.lamps[i].scale != 0.0)
-                .collect()
+        let layers: Vec<usize> = if self.cfg.shadows {
+            (0..clusters).collect()
         } else {
             Vec::new()
         };
@@ -1456,7 +1484,7 @@ impl Renderer {
             })
         };
         {
-            for (k, &i) in lit.iter().enumerate() {
+            for (k, &i) in layers.iter().enumerate() {
                 let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
                     label: Some("shadow"),
                     color_attachments: &[],
@@ -1468,7 +1496,10 @@ impl Renderer {
                         }),
                         stencil_ops: None,
                     }),
-                    timestamp_writes: tw((k == 0).then_some(0), (k + 1 == lit.len()).then_some(1)),
+                    timestamp_writes: tw(
+                        (k == 0).then_some(0),
+                        (k + 1 == layers.len()).then_some(1),
+                    ),
                     occlusion_query_set: None,
                     multiview_mask: None,
                 });
@@ -1574,7 +1605,7 @@ impl Renderer {
             pass.draw(0..3, 0..1);
         }
         if let Some(t) = &mut self.timing {
-            t.had_shadows = !lit.is_empty();
+            t.had_shadows = !layers.is_empty();
             enc.resolve_query_set(&t.queries, 0..6, &t.resolve, 0);
             enc.copy_buffer_to_buffer(&t.resolve, 0, &t.readback, 0, 48);
         }

@@ -372,3 +372,102 @@ fn lamps_beyond_the_uniform_limit_use_a_storage_buffer() {
         "median {med} p99 {p99} n {n}"
     );
 }
+
+/// Lamps of one housing share a shadow map (`RenderConfig::shadow_cluster_m`, `shadow` module
+/// doc): eight lamps in two housings 1.4 m apart, 4 cm apart within one, render two shadow maps
+/// with the default radius and eight with radius 0. Both agree with the independent per-lamp
+/// evaluation away from shadow edges, and with each other except near edges.
+#[test]
+fn lamps_of_one_housing_share_a_shadow_map() {
+    let Some(ctx) = test_context() else { return };
+    let case = Case::new();
+    let profiles = [low_beam(40000.0), low_beam(25000.0)];
+    let lamps: Vec<LampState> = (0..8)
+        .map(|i| {
+            let side = if i % 2 == 0 { 0.7 } else { -0.7 };
+            let k = (i / 2) as f64;
+            lamp(
+                DVec3::new(0.02 * k, side + 0.04 * (k - 1.5), 0.62 + 0.03 * (k % 2.0)),
+                -3.0 + 2.0 * k,
+                0.6,
+                i % 2,
+                0.25,
+            )
+        })
+        .collect();
+    let mut images = Vec::new();
+    for (radius, maps) in [(RenderConfig::default().shadow_cluster_m, 2), (0.0, 8)] {
+        let cfg = RenderConfig {
+            width: 320,
+            height: 180,
+            variant: Variant::Map2d,
+            shadow_cluster_m: radius,
+            ..Default::default()
+        };
+        let mut r = Renderer::new(
+            &ctx,
+            cfg,
+            &case.triangles(),
+            &[GpuMaterial::lambert(0.3)],
+            &profiles,
+            lamps.len(),
+        )
+        .unwrap();
+        r.set_camera(driver_camera());
+        r.set_lamps(&lamps).unwrap();
+        let img = r.render_and_read().unwrap();
+        assert_eq!(r.shadow_maps_rendered(), maps, "radius {radius} m");
+        let (mut pairs, mut dark_ok, mut dark) = (Vec::new(), 0, 0);
+        for i in 0..img.illuminance_lx.len() {
+            let p = img.position_m[i];
+            if p[0].is_nan() {
+                continue;
+            }
+            let nn = img.normal[i];
+            let (e, edge) = case.cpu(
+                &profiles,
+                &lamps,
+                DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64),
+                DVec3::new(nn[0] as f64, nn[1] as f64, nn[2] as f64),
+            );
+            if edge {
+                continue;
+            }
+            if e >= 1.0 {
+                pairs.push((img.illuminance_lx[i] as f64, e));
+            } else if e == 0.0 {
+                dark += 1;
+                dark_ok += usize::from(img.illuminance_lx[i] < 0.01);
+            }
+        }
+        let (med, p99, n) = rel_stats(&pairs);
+        eprintln!(
+            "radius {radius} m, {maps} shadow maps: median {med:.1e} p99 {p99:.1e} over {n} px; shadowed {dark_ok}/{dark} dark"
+        );
+        assert!(
+            n > 1000 && med < 0.01 && p99 < 0.05,
+            "median {med} p99 {p99}"
+        );
+        assert!(
+            dark > 0 && dark_ok as f64 >= 0.99 * dark as f64,
+            "{dark_ok}/{dark}"
+        );
+        images.push(img.illuminance_lx);
+    }
+    // the two differ only near shadow edges: a small share of the lit pixels
+    let (lit, differ) = images[1]
+        .iter()
+        .zip(&images[0])
+        .filter(|(exact, _)| **exact >= 1.0)
+        .fold((0usize, 0usize), |(l, d), (exact, shared)| {
+            (
+                l + 1,
+                d + usize::from(((shared - exact) / exact).abs() > 0.01),
+            )
+        });
+    eprintln!("per-housing vs per-lamp maps: {differ} of {lit} lit px differ by > 1 %");
+    assert!(
+        lit > 1000 && (differ as f64) < 0.03 * lit as f64,
+        "{differ}/{lit}"
+    );
+}

@@ -6,7 +6,7 @@
 use std::process::ExitCode;
 
 use anyhow::{Context, bail};
-use render_gpu::bench::{BenchRow, bench_row};
+use render_gpu::bench::{BenchCase, BenchRow, bench_row};
 use render_gpu::{GpuContext, Variant};
 
 #[derive(clap::Args)]
@@ -38,6 +38,10 @@ pub struct Args {
     /// Render without shadow maps (to see what they cost)
     #[arg(long)]
     pub no_shadows: bool,
+    /// Lamps within this distance (m) of a cluster's first lamp share one shadow map; 0 gives
+    /// one map per lamp (default: the renderer's, 0.25 m: one map per headlamp housing here)
+    #[arg(long, value_name = "M")]
+    pub shadow_cluster_m: Option<f64>,
 }
 
 fn list(text: &str, what: &str) -> anyhow::Result<Vec<usize>> {
@@ -103,6 +107,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         None if args.full => vec![(1280, 720), (1920, 1080)],
         None => vec![(1280, 720)],
     };
+    let shadow_cluster_m = args
+        .shadow_cluster_m
+        .unwrap_or(render_gpu::RenderConfig::default().shadow_cluster_m);
+    if !(shadow_cluster_m.is_finite() && shadow_cluster_m >= 0.0) {
+        bail!("--shadow-cluster-m: expected a distance ≥ 0 m, got {shadow_cluster_m}");
+    }
     let ctx = GpuContext::new().context("`nightdrive bench` needs a GPU adapter")?;
     if !args.json {
         println!("adapter: {}", ctx.adapter_name);
@@ -115,11 +125,17 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             args.frames,
             args.warmup
         );
+        if !args.no_shadows {
+            println!(
+                "lamps in two housings; one shadow map per cluster of lamps within {shadow_cluster_m} m"
+            );
+        }
         println!(
-            "{:<9} {:>5} {:>8} {:>10} {:>8} {:>10} {:>9} {:>12} {:>11} {:>8}  {}",
+            "{:<9} {:>5} {:>8} {:>5} {:>10} {:>8} {:>10} {:>9} {:>12} {:>11} {:>8}  {}",
             "variant",
             "lamps",
             "profiles",
+            "maps",
             "size",
             "fps",
             "frame ms",
@@ -135,27 +151,28 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         for &v in &variants {
             for &p in &profiles {
                 for &l in &lamps {
-                    let row = bench_row(
-                        &ctx,
-                        v,
-                        l,
-                        p,
-                        w,
-                        h,
-                        !args.no_shadows,
-                        args.warmup,
-                        args.frames,
-                    )
-                    .with_context(|| {
+                    let case = BenchCase {
+                        variant: v,
+                        lamps: l,
+                        profiles: p,
+                        width: w,
+                        height: h,
+                        shadows: !args.no_shadows,
+                        shadow_cluster_m,
+                        warmup: args.warmup,
+                        frames: args.frames,
+                    };
+                    let row = bench_row(&ctx, &case).with_context(|| {
                         format!("benchmark row {} lamps={l} profiles={p} {w}x{h}", v.name())
                     })?;
                     if !args.json {
                         let mib = |b: u64| b as f64 / (1024.0 * 1024.0);
                         println!(
-                            "{:<9} {:>5} {:>8} {:>10} {:>8.1} {:>10.2} {:>9.2} {:>12.1} {:>11.2} {:>8.2}  {}",
+                            "{:<9} {:>5} {:>8} {:>5} {:>10} {:>8.1} {:>10.2} {:>9.2} {:>12.1} {:>11.2} {:>8.2}  {}",
                             v.name(),
                             l,
                             p,
+                            row.shadow_maps,
                             format!("{w}x{h}"),
                             row.fps,
                             row.frame_ms_median,
@@ -189,6 +206,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                     "frame_ms_p90": r.frame_ms_p90,
                     "frames": r.frames,
                     "shadows": r.shadows,
+                    "shadow_maps": r.shadow_maps,
+                    "shadow_cluster_m": shadow_cluster_m,
                     "memory_bytes": r.memory_bytes,
                     "light_data_bytes": r.light_data_bytes,
                     "setup_s": r.setup_s,

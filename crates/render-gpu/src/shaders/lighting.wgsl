@@ -30,7 +30,8 @@ override FC_MAP: u32 = 0u;
 struct Frame {
     clip_from_world: mat4x4<f32>,
     eye_world: vec4<f32>,
-    // x: width, y: height, z: lamp count, w unused (shadows on/off: the constant SHADOWS)
+    // x: width, y: height, z: lit lamp count (`lamps` holds only those), w unused (shadows on/off:
+    // the constant SHADOWS)
     info: vec4<u32>,
     // x,y = map2d (or volume3d angle) texture size in texels, z = volume r slices per profile
     map_size: vec4<u32>,
@@ -49,8 +50,8 @@ struct Lamp {
     position_world: vec4<f32>,
     // rgb colour (linear, Y = 1) times dim·on; w = dim·on
     rgb_scale: vec4<f32>,
-    // x = profile index, y = shadow layer (0xffffffff = none), z = candela-map layer,
-    // w = first volume slice
+    // x = profile index (= candela-map layer), y = shadow layer of the lamp's cluster
+    // (0xffffffff = none), z unused, w = first volume slice
     ids: vec4<u32>,
 }
 
@@ -342,12 +343,12 @@ fn fs_lighting(@builtin(position) frag: vec4<f32>) -> FsOut {
     var e_sum = 0.0;
     var l_sum = vec3<f32>(0.0);
     var l_y = 0.0; // photopic luminance of the model (lamp rgb and tint are luminance-normalised)
+    // The lit lamps, cluster by cluster (shadow.rs `cluster_lamps`): the lamps of a cluster read
+    // one shadow map. (One lookup per cluster in a nested loop measured slower on llvmpipe than a
+    // lookup per lamp in one loop: the nested loop's overhead outweighs the saved lookups.)
     let count = frame.info.z;
     for (var li = 0u; li < count; li = li + 1u) {
         let lamp = lamps[li];
-        if (lamp.rgb_scale.w == 0.0) {
-            continue;
-        }
         let v = p - lamp.position_world.xyz;
         let r2 = dot(v, v);
         let inv_r = inverseSqrt(r2);
@@ -364,7 +365,7 @@ fn fs_lighting(@builtin(position) frag: vec4<f32>) -> FsOut {
         if (VARIANT == 0u) {
             e1 = intensity_direct(lamp.ids.x, d) / r2;
         } else if (VARIANT == 1u) {
-            e1 = intensity_map2d(lamp.ids.z, d) / r2;
+            e1 = intensity_map2d(lamp.ids.x, d) / r2;
         } else {
             e1 = e_over_volume(lamp.ids.w, d, r);
         }
