@@ -3,13 +3,14 @@
 //! ## Parameterisation (must match the WGSL `map_st_from_dir` in `render-gpu`)
 //! Directions are taken as automotive H-V angles (the Type A system, [`crate::frame`]), which
 //! cover the whole sphere once: `H = atan2(−y, x)` ∈ (−180°, 180°], `V = atan2(z, √(x²+y²))` ∈
-//! [−90°, 90°]. Each angle is warped with `asinh(x / x0)` so that texels are densest at H = V = 0,
-//! where a low beam's cut-off lies, and normalised to map coordinates (s, t) ∈ [0, 1]²:
+//! [−90°, 90°]. Each angle is warped with a square root, `w(x) = sign(x) · (√(|x| + x0) − √x0)`,
+//! so texels are densest at H = V = 0, where a low beam's cut-off lies, and normalised to map
+//! coordinates (s, t) ∈ [0, 1]² with `N_h = √(180 + h0) − √h0`, `N_v = √(90 + v0) − √v0`:
 //!
 //! ```text
-//! s = (asinh(H / h0) / asinh(180 / h0) + 1) / 2        (s = 0: H = −180°, s = 1: H = +180°)
-//! t = (1 − asinh(V / v0) / asinh(90 / v0)) / 2         (t = 0: V = +90° (up), t = 1: V = −90°)
-//! H = h0 · sinh((2s − 1) · asinh(180 / h0)),   V = v0 · sinh((1 − 2t) · asinh(90 / v0))
+//! s = (w_h(H) / N_h + 1) / 2        (s = 0: H = −180°, s = 1: H = +180°)
+//! t = (1 − w_v(V) / N_v) / 2        (t = 0: V = +90° (up), t = 1: V = −90°)
+//! H = sign(u) · ((|u| + √h0)² − h0), u = (2s − 1) · N_h;   V likewise with u = (1 − 2t) · N_v
 //! ```
 //!
 //! The map is `width × height` f32 candela values, row-major, `candela[j · width + i]`; texel
@@ -19,20 +20,24 @@
 //! reference of the WGSL): `x = s·width − ½`, `y = t·height − ½`, `i0 = floor(x)`, fractions
 //! `x − i0`, `y − j0`, indices clamped to the map.
 //!
-//! One texel spans `dH = √(h0² + H²) · 2 asinh(180/h0) / width` and
-//! `dV = √(v0² + V²) · 2 asinh(90/v0) / height` degrees ([`MapSpec::texel_deg_at`]).
+//! One texel spans `dH = 4 N_h √(|H| + h0) / width` and `dV = 4 N_v √(|V| + v0) / height`
+//! degrees ([`MapSpec::texel_deg_at`]).
 //!
 //! **Why this one.** It keeps the cut-off sharp where it matters with a single texture and one
-//! closed-form, branch-free mapping both ways (WGSL has `atan2`; `asinh` is one `log`): with
-//! h0 = v0 = 2° a 1600 × 1600 map has 0.013° × 0.011° texels at HV, ≤ 0.1° out to |H| ≈ 15°
-//! and |V| ≈ 17°, and 1.2° × 0.51° at the back and the poles where nothing sharp happens. The
-//! cut-off is horizontal in H-V, so it runs along texel rows. An equal-area (octahedral)
-//! whole-sphere map would need ~8000² texels for 0.1° at HV, or a second high-resolution window
-//! and a branch; a uniform H-V grid at 0.1° over the forward hemisphere alone is 1800 × 900 and
-//! still coarser at HV. The price is that texels are not equal-area, so a flux computed from the
-//! map must weight each texel by its solid angle (`cos V dH dV`) — see [`CandelaMap::flux_lm`].
-//! The H-V poles (V = ±90°) are singular in H; intensity there is a single value for a
-//! well-formed file, so nothing is lost.
+//! closed-form, branch-free mapping both ways (one `sqrt` per angle in the shader): with the
+//! default 2048 × 1024 and h0 = v0 = 0.25° the texels are 0.013° × 0.018° at HV, ≤ 0.1° out to
+//! |H| = 15° and |V| = 7°, and 0.35° at the back and the poles, where nothing sharp happens.
+//! The cut-off is horizontal in H-V, so it runs along texel rows. Texel size grows with the
+//! square root of the angle, not linearly (as an `asinh` warp's does), so the road seen a few
+//! degrees below the cut-off gets texels about as large as its pixels: adjacent pixels share
+//! texels and cache lines, which measured 10–14 % faster lighting on the software rasteriser
+//! than an `asinh` warp with the same size at HV (`nightdrive bench`). An equal-area
+//! (octahedral) whole-sphere map would need ~8000² texels for 0.1° at HV, or a second
+//! high-resolution window and a branch; a uniform H-V grid at 0.1° over the forward hemisphere
+//! alone is 1800 × 900 and still coarser at HV. The price is that texels are not equal-area, so
+//! a flux computed from the map must weight each texel by its solid angle (`cos V dH dV`) — see
+//! [`CandelaMap::flux_lm`]. The H-V poles (V = ±90°) are singular in H; intensity there is a
+//! single value for a well-formed file, so nothing is lost.
 
 use glam::DVec3;
 use rayon::prelude::*;
@@ -47,26 +52,27 @@ pub struct MapSpec {
     pub width: u32,
     /// Texels along V (t).
     pub height: u32,
-    /// Warp width of H, degrees (smaller: more texels near H = 0).
+    /// Warp core of H, degrees: `w(H) = sign(H)(√(|H| + h0) − √h0)` (smaller: more texels near
+    /// H = 0; module doc).
     pub h0_deg: f64,
-    /// Warp width of V, degrees.
+    /// Warp core of V, degrees.
     pub v0_deg: f64,
 }
 
 impl Default for MapSpec {
-    /// 2048 × 1024 with h0 = v0 = 2° (the renderer's default; 0.010° × 0.018° texels at HV).
+    /// 2048 × 1024 with h0 = v0 = 0.25° (the renderer's default; 0.013° × 0.018° texels at HV).
     fn default() -> Self {
         Self {
             width: 2048,
             height: 1024,
-            h0_deg: 2.0,
-            v0_deg: 2.0,
+            h0_deg: 0.25,
+            v0_deg: 0.25,
         }
     }
 }
 
 impl MapSpec {
-    /// A `width × height` map with the default warp (h0 = v0 = 2°).
+    /// A `width × height` map with the default warp (h0 = v0 = 0.25°).
     pub fn new(width: u32, height: u32) -> Self {
         Self {
             width,
@@ -75,36 +81,50 @@ impl MapSpec {
         }
     }
 
-    fn h_norm(&self) -> f64 {
-        (180.0 / self.h0_deg).asinh()
+    /// `N_h = w_h(180°)` (module doc).
+    pub fn h_norm(&self) -> f64 {
+        (180.0 + self.h0_deg).sqrt() - self.h0_deg.sqrt()
     }
 
-    fn v_norm(&self) -> f64 {
-        (90.0 / self.v0_deg).asinh()
+    /// `N_v = w_v(90°)`.
+    pub fn v_norm(&self) -> f64 {
+        (90.0 + self.v0_deg).sqrt() - self.v0_deg.sqrt()
     }
 
     /// Map coordinate s ∈ [0, 1] of H (degrees).
     #[inline]
     pub fn s_from_h_deg(&self, h_deg: f64) -> f64 {
-        ((h_deg / self.h0_deg).asinh() / self.h_norm() + 1.0) * 0.5
+        (warp(h_deg, self.h0_deg) / self.h_norm() + 1.0) * 0.5
     }
 
     /// Map coordinate t ∈ [0, 1] of V (degrees); t = 0 is up.
     #[inline]
     pub fn t_from_v_deg(&self, v_deg: f64) -> f64 {
-        (1.0 - (v_deg / self.v0_deg).asinh() / self.v_norm()) * 0.5
+        (1.0 - warp(v_deg, self.v0_deg) / self.v_norm()) * 0.5
     }
 
     /// H (degrees) at map coordinate s.
     #[inline]
     pub fn h_deg_from_s(&self, s: f64) -> f64 {
-        self.h0_deg * ((2.0 * s - 1.0) * self.h_norm()).sinh()
+        unwarp((2.0 * s - 1.0) * self.h_norm(), self.h0_deg)
     }
 
     /// V (degrees) at map coordinate t.
     #[inline]
     pub fn v_deg_from_t(&self, t: f64) -> f64 {
-        self.v0_deg * ((1.0 - 2.0 * t) * self.v_norm()).sinh()
+        unwarp((1.0 - 2.0 * t) * self.v_norm(), self.v0_deg)
+    }
+
+    /// dH/ds (degrees per unit s) at map coordinate s: `2 N_h · 2 (|u| + √h0)`.
+    fn dh_ds(&self, s: f64) -> f64 {
+        let n = self.h_norm();
+        4.0 * n * (((2.0 * s - 1.0) * n).abs() + self.h0_deg.sqrt())
+    }
+
+    /// |dV/dt| (degrees per unit t) at map coordinate t.
+    fn dv_dt(&self, t: f64) -> f64 {
+        let n = self.v_norm();
+        4.0 * n * (((1.0 - 2.0 * t) * n).abs() + self.v0_deg.sqrt())
     }
 
     /// Map coordinates (s, t) of a lamp-frame direction (any length > 0).
@@ -133,14 +153,25 @@ impl MapSpec {
     }
 
     /// Texel size in degrees (dH, dV) at H-V angles (h, v): the derivative of the inverse map
-    /// times one texel, `√(h0² + H²) · 2 asinh(180/h0) / width` and likewise for V.
+    /// times one texel, `4 N_h √(|H| + h0) / width` and likewise for V.
     pub fn texel_deg_at(&self, h_deg: f64, v_deg: f64) -> (f64, f64) {
-        let dh =
-            (self.h0_deg.powi(2) + h_deg.powi(2)).sqrt() * 2.0 * self.h_norm() / self.width as f64;
-        let dv =
-            (self.v0_deg.powi(2) + v_deg.powi(2)).sqrt() * 2.0 * self.v_norm() / self.height as f64;
-        (dh, dv)
+        (
+            self.dh_ds(self.s_from_h_deg(h_deg)) / self.width as f64,
+            self.dv_dt(self.t_from_v_deg(v_deg)) / self.height as f64,
+        )
     }
+}
+
+/// The square-root warp `sign(x) · (√(|x| + x0) − √x0)` (module doc).
+#[inline]
+fn warp(x: f64, x0: f64) -> f64 {
+    ((x.abs() + x0).sqrt() - x0.sqrt()).copysign(x)
+}
+
+/// Inverse of [`warp`]: `sign(u) · ((|u| + √x0)² − x0)`.
+#[inline]
+fn unwarp(u: f64, x0: f64) -> f64 {
+    ((u.abs() + x0.sqrt()).powi(2) - x0).copysign(u)
 }
 
 /// A distribution resampled onto a [`MapSpec`]: f32 candela at texel centres, row-major.
@@ -186,14 +217,8 @@ impl CandelaMap {
         let (w, h) = (self.spec.width, self.spec.height);
         let ds = 1.0 / w as f64;
         let dt = 1.0 / h as f64;
-        let dh_ds = |s: f64| {
-            let n = self.spec.h_norm();
-            self.spec.h0_deg * 2.0 * n * ((2.0 * s - 1.0) * n).cosh()
-        };
-        let dv_dt = |t: f64| {
-            let n = self.spec.v_norm();
-            self.spec.v0_deg * 2.0 * n * ((1.0 - 2.0 * t) * n).cosh()
-        };
+        let dh_ds = |s: f64| self.spec.dh_ds(s);
+        let dv_dt = |t: f64| self.spec.dv_dt(t);
         let mut total = 0.0;
         for j in 0..h {
             let t = (j as f64 + 0.5) * dt;

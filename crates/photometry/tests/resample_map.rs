@@ -58,20 +58,41 @@ fn texel_centres_hold_the_distribution_values() {
 
 #[test]
 fn resolution_near_hv_is_under_a_tenth_of_a_degree() {
-    let spec = MapSpec::new(1600, 1600);
+    let spec = MapSpec::default();
     let (dh, dv) = spec.texel_deg_at(0.0, 0.0);
     println!(
-        "1600² map: texel {dh:.4}° × {dv:.4}° at HV; {:?} at (20, 10); {:?} at (180, 90)",
-        spec.texel_deg_at(20.0, 10.0),
+        "default {}×{} map: texel {dh:.4}° × {dv:.4}° at HV; {:?} at (15, 7); {:?} at (180, 90)",
+        spec.width,
+        spec.height,
+        spec.texel_deg_at(15.0, 7.0),
         spec.texel_deg_at(180.0, 90.0)
     );
-    assert!(dh <= 0.1 && dv <= 0.1);
-    let (dh, dv) = spec.texel_deg_at(15.0, 10.0);
-    assert!(dh <= 0.1 && dv <= 0.1, "{dh} {dv}");
-    // The formula is the derivative of the inverse map (finite difference over one texel).
-    let s = spec.s_from_h_deg(15.0);
-    let fd = spec.h_deg_from_s(s + 0.5 / 1600.0) - spec.h_deg_from_s(s - 0.5 / 1600.0);
-    assert!((fd - spec.texel_deg_at(15.0, 0.0).0).abs() < 1e-6);
+    assert!(dh <= 0.02 && dv <= 0.02, "{dh} {dv}");
+    // the documented window: ≤ 0.1° out to |H| = 15°, |V| = 7°
+    for (h, v) in [(15.0, 7.0), (-15.0, -7.0), (15.0, -7.0)] {
+        let (dh, dv) = spec.texel_deg_at(h, v);
+        assert!(dh <= 0.1 && dv <= 0.1, "({h}, {v}): {dh} {dv}");
+    }
+    // The formula is the derivative of the inverse map (finite difference over one texel), in H
+    // and in V, on both sides of 0.
+    for x in [-15.0, -0.3, 0.02, 4.0, 15.0, 170.0] {
+        let s = spec.s_from_h_deg(x);
+        let w = spec.width as f64;
+        let fd = spec.h_deg_from_s(s + 0.5 / w) - spec.h_deg_from_s(s - 0.5 / w);
+        assert!(
+            (fd - spec.texel_deg_at(x, 0.0).0).abs() < 1e-6,
+            "H {x}: {fd}"
+        );
+        if x.abs() < 90.0 {
+            let t = spec.t_from_v_deg(x);
+            let h = spec.height as f64;
+            let fd = spec.v_deg_from_t(t - 0.5 / h) - spec.v_deg_from_t(t + 0.5 / h);
+            assert!(
+                (fd - spec.texel_deg_at(0.0, x).1).abs() < 1e-6,
+                "V {x}: {fd}"
+            );
+        }
+    }
 }
 
 /// Resampling error: the map read back bilinearly (the GPU's lookup) against the exact

@@ -10,7 +10,7 @@
 //!    luminance in `Rgba32Float` (linear RGB cd/m² + Y), display in `Rgba8Unorm`.
 //!
 //! Lighting variants ([`Variant`]): `direct` (bilinear in the file's own grid from storage
-//! buffers; exact), `map2d` (candela maps over asinh-warped H-V angles, [`map`]), `volume3d`
+//! buffers; exact), `map2d` (candela maps over square-root-warped H-V angles, [`map`]), `volume3d`
 //! (I/r² over (map s, map t, ln r), bounded distance range). Maps and volume slices are stored as
 //! (texel, right neighbour) pairs in `Rg32Float`, so the f32-weighted bilinear lookup takes two
 //! loads (twice the memory of one channel; [`MemoryReport::light_data`] counts it).

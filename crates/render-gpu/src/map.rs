@@ -6,18 +6,20 @@
 //!
 //! Directions are taken as automotive H-V angles (Type A, `docs/conventions.md`):
 //! `H = atan2(−y, x)` ∈ (−180°, 180°], `V = atan2(z, √(x²+y²))` ∈ [−90°, 90°]. Each angle is warped
-//! with `w(x) = asinh(x / x0)` so texels are densest at H = V = 0, where a low beam's cut-off is:
+//! with a square root `w(x) = sign(x)(√(|x| + x0) − √x0)` so texels are densest at H = V = 0, where
+//! a low beam's cut-off is, and normalised by `N_h = w_h(180°)`, `N_v = w_v(90°)`:
 //!
 //! ```text
-//! s = (asinh(H / h0) / asinh(180 / h0) + 1) / 2   ∈ [0, 1]   (u texel coordinate = s · width)
-//! t = (1 − asinh(V / v0) / asinh(90 / v0)) / 2    ∈ [0, 1]   (v texel coordinate = t · height; up = t small)
+//! s = (w_h(H) / N_h + 1) / 2   ∈ [0, 1]   (u texel coordinate = s · width)
+//! t = (1 − w_v(V) / N_v) / 2   ∈ [0, 1]   (v texel coordinate = t · height; up = t small)
 //! ```
 //!
-//! One texel spans `dH = h0 · cosh(w) · Δw ≈ √(h0² + H²) · 2 asinh(180/h0) / width` degrees. With
-//! the defaults (width 2048, height 1024, h0 = v0 = 2°): dH = 0.010° at H = 0, 0.051° at H = 10°,
-//! 0.45° at H = 90°; dV = 0.018° at V = 0, 0.048° at V = ±5°, 0.8° at V = ±90° — so ≤ 0.1° per
-//! texel within ±20° H and ±10° V around H-V, far finer than any file's own grid there.
-//! Texel (i, j) stores the intensity at its centre ((i + ½)/width, (j + ½)/height).
+//! One texel spans `dH = 4 N_h √(|H| + h0) / width` degrees. With the defaults (width 2048,
+//! height 1024, h0 = v0 = 0.25°): dH = 0.013° at H = 0, 0.084° at H = 10°, 0.10° at H = 15°,
+//! 0.35° at H = 180°; dV = 0.018° at V = 0, 0.040° at V = ±1°, 0.079° at V = ±5°, 0.34° at
+//! V = ±90° — so ≤ 0.1° per texel within ±15° H and ±7° V around H-V, finer than measured files'
+//! own grids there. Texel (i, j) stores the intensity at its centre ((i + ½)/width, (j + ½)/height).
+//! Why a square root and not `asinh`: `photometry::resample` (module doc).
 
 pub use photometry::resample::MapSpec;
 
@@ -25,20 +27,23 @@ pub use photometry::resample::MapSpec;
 /// (the warp constants are inlined; the texture size comes from the frame uniform).
 pub fn wgsl(spec: &MapSpec) -> String {
     format!(
-        "// photometry::resample::MapSpec::st_from_dir: asinh-warped H-V angles, normalised to [0, 1].\n\
+        "// photometry::resample::MapSpec::st_from_dir: square-root-warped H-V angles, in [0, 1].\n\
          const MAP_H0: f32 = {h0:?};\nconst MAP_V0: f32 = {v0:?};\n\
+         const MAP_SQRT_H0: f32 = {sh0:?};\nconst MAP_SQRT_V0: f32 = {sv0:?};\n\
          const MAP_H_NORM: f32 = {hn:?};\nconst MAP_V_NORM: f32 = {vn:?};\n\
-         fn asinh_f(x: f32) -> f32 {{ return sign(x) * log(abs(x) + sqrt(x * x + 1.0)); }}\n\
+         fn map_warp(x: f32, x0: f32, sqrt_x0: f32) -> f32 {{ return sign(x) * (sqrt(abs(x) + x0) - sqrt_x0); }}\n\
          fn map_st_from_dir(d: vec3<f32>) -> vec2<f32> {{\n\
          \x20   let h = atan2(-d.y, d.x) * DEG;\n\
          \x20   let v = atan2(d.z, sqrt(d.x * d.x + d.y * d.y)) * DEG;\n\
-         \x20   let s = (asinh_f(h / MAP_H0) / MAP_H_NORM + 1.0) * 0.5;\n\
-         \x20   let t = (1.0 - asinh_f(v / MAP_V0) / MAP_V_NORM) * 0.5;\n\
+         \x20   let s = (map_warp(h, MAP_H0, MAP_SQRT_H0) / MAP_H_NORM + 1.0) * 0.5;\n\
+         \x20   let t = (1.0 - map_warp(v, MAP_V0, MAP_SQRT_V0) / MAP_V_NORM) * 0.5;\n\
          \x20   return vec2<f32>(s, t);\n}}\n",
         h0 = spec.h0_deg as f32,
         v0 = spec.v0_deg as f32,
-        hn = (180.0 / spec.h0_deg).asinh() as f32,
-        vn = (90.0 / spec.v0_deg).asinh() as f32,
+        sh0 = spec.h0_deg.sqrt() as f32,
+        sv0 = spec.v0_deg.sqrt() as f32,
+        hn = spec.h_norm() as f32,
+        vn = spec.v_norm() as f32,
     )
 }
 
@@ -58,10 +63,12 @@ mod tests {
                 "{h},{v} -> {h2},{v2}"
             );
         }
-        // ≤ 0.1° per texel near H-V (issue: keep the cut-off sharp)
+        // ≤ 0.1° per texel near H-V (issue: keep the cut-off sharp), as the module doc says
         let (dh, dv) = m.texel_deg_at(0.0, 0.0);
         assert!(dh < 0.02 && dv < 0.02, "{dh} {dv}");
-        let (dh, dv) = m.texel_deg_at(15.0, 5.0);
+        let (dh, dv) = m.texel_deg_at(15.0, 7.0);
+        assert!(dh <= 0.1 && dv <= 0.1, "{dh} {dv}");
+        let (dh, dv) = m.texel_deg_at(-15.0, -7.0);
         assert!(dh <= 0.1 && dv <= 0.1, "{dh} {dv}");
         // texel size formula agrees with a finite difference of the inverse map
         let (s, t) = m.st_from_dir(photometry::frame::direction_from_hv_deg(15.0, 5.0));

@@ -152,8 +152,8 @@ impl Default for RenderConfig {
             volume_angles: MapSpec {
                 width: 512,
                 height: 256,
-                h0_deg: 2.0,
-                v0_deg: 2.0,
+                h0_deg: 0.25,
+                v0_deg: 0.25,
             },
             volume_slices: 64,
             volume_range_m: [0.5, 400.0],
