@@ -389,6 +389,28 @@ struct DisplayKey {
 }
 
 impl DisplayKey {
+    /// The sRGB transfer is left to the display target: its pipelines write linear values through
+    /// an Rgba8UnormSrgb view of the (Rgba8Unorm) display texture, and the encode (IEC 61966-2-1,
+    /// the same curve as colorimetry's `TransferFunction::Srgb`) is the target's conversion —
+    /// fixed-function on GPUs, and on llvmpipe cheaper than three `pow` per pixel in the shader.
+    fn srgb_view(&self) -> bool {
+        self.mode == 0 && self.modes[2] == colorimetry::TransferFunction::Srgb.gpu_code().0
+    }
+
+    /// The display target's view format for this key.
+    fn display_format(&self) -> wgpu::TextureFormat {
+        if self.srgb_view() {
+            wgpu::TextureFormat::Rgba8UnormSrgb
+        } else {
+            wgpu::TextureFormat::Rgba8Unorm
+        }
+    }
+
+    /// DISP_TRANSFER as the shader sees it (linear where the target encodes).
+    fn shader_transfer(&self) -> u32 {
+        if self.srgb_view() { 0 } else { self.modes[2] }
+    }
+
     fn of(d: &DisplaySettings) -> Self {
         match d {
             DisplaySettings::Mapped(p) => Self {
@@ -449,7 +471,7 @@ impl LightingPipelines {
                 },
                 display.modes[1] as f64,
             ),
-            ("DISP_TRANSFER", display.modes[2] as f64),
+            ("DISP_TRANSFER", display.shader_transfer() as f64),
         ];
         let color = |format| {
             Some(wgpu::ColorTargetState {
@@ -487,7 +509,7 @@ impl LightingPipelines {
                     targets: &[
                         color(wgpu::TextureFormat::R32Float),
                         color(wgpu::TextureFormat::Rgba32Float),
-                        color(wgpu::TextureFormat::Rgba8Unorm),
+                        color(display.display_format()),
                     ],
                 }),
                 multiview_mask: None,
@@ -508,6 +530,17 @@ fn target(
     format: wgpu::TextureFormat,
     label: &str,
 ) -> wgpu::Texture {
+    target_with_views(device, w, h, format, &[], label)
+}
+
+fn target_with_views(
+    device: &wgpu::Device,
+    w: u32,
+    h: u32,
+    format: wgpu::TextureFormat,
+    view_formats: &[wgpu::TextureFormat],
+    label: &str,
+) -> wgpu::Texture {
     device.create_texture(&wgpu::TextureDescriptor {
         label: Some(label),
         size: wgpu::Extent3d {
@@ -522,7 +555,7 @@ fn target(
         usage: wgpu::TextureUsages::RENDER_ATTACHMENT
             | wgpu::TextureUsages::TEXTURE_BINDING
             | wgpu::TextureUsages::COPY_SRC,
-        view_formats: &[],
+        view_formats,
     })
 }
 
@@ -877,7 +910,16 @@ impl Renderer {
         let depth = target(&device, w, h, wgpu::TextureFormat::Depth32Float, "depth");
         let out_e = target(&device, w, h, wgpu::TextureFormat::R32Float, "illuminance");
         let out_l = target(&device, w, h, wgpu::TextureFormat::Rgba32Float, "luminance");
-        let out_display = target(&device, w, h, wgpu::TextureFormat::Rgba8Unorm, "display");
+        // Rgba8Unorm bytes; rendered through an sRGB view when the transfer is sRGB
+        // (`DisplayKey::srgb_view`)
+        let out_display = target_with_views(
+            &device,
+            w,
+            h,
+            wgpu::TextureFormat::Rgba8Unorm,
+            &[wgpu::TextureFormat::Rgba8UnormSrgb],
+            "display",
+        );
         memory.targets = (w as u64) * (h as u64) * (16 + 16 + 4 + 4 + 16 + 4);
         let depth_view = depth.create_view(&Default::default());
 
@@ -1559,7 +1601,10 @@ impl Renderer {
                 .or_insert_with(|| LightingPipelines::new(device, module, layout, fixed, key));
             let ev = self.out_e.create_view(&Default::default());
             let lv = self.out_l.create_view(&Default::default());
-            let dv = self.out_display.create_view(&Default::default());
+            let dv = self.out_display.create_view(&wgpu::TextureViewDescriptor {
+                format: Some(key.display_format()),
+                ..Default::default()
+            });
             // No clear: the surface and background pipelines together write every pixel (the
             // depth tests `1 > stored` and `1 == stored` cover the depth range [0, 1]), and a clear
             // is a full write of all three targets on a software rasteriser.
