@@ -342,11 +342,13 @@ pub struct Renderer {
     lamp_count: usize,
     profile_extents: Vec<[f64; 4]>,
     shadow_maps_rendered: usize,
+    lamp_group: u32,
     profile_count: usize,
     gbuffer_pipeline: wgpu::RenderPipeline,
     shadow_pipeline: wgpu::RenderPipeline,
     /// The lighting pass, specialised per display setting (created when first needed).
-    lighting_pipelines: HashMap<DisplayKey, LightingPipelines>,
+    /// Per display key and lamp group (`shadow::lamp_group`), created when first used.
+    lighting_pipelines: HashMap<(DisplayKey, u32), LightingPipelines>,
     li_module: wgpu::ShaderModule,
     li_layout: wgpu::PipelineLayout,
     fixed: FixedSpecialisation,
@@ -446,6 +448,7 @@ impl LightingPipelines {
         layout: &wgpu::PipelineLayout,
         fixed: &FixedSpecialisation,
         display: DisplayKey,
+        lamp_group: u32,
     ) -> Self {
         let flag = |b: bool| if b { 1.0 } else { 0.0 };
         let constants = [
@@ -454,6 +457,7 @@ impl LightingPipelines {
             ("MAT_SPECULAR", flag(fixed.specular)),
             ("MAT_RETRO", flag(fixed.retro)),
             ("MAT_GBETA", flag(fixed.g_beta)),
+            ("LAMP_GROUP", lamp_group as f64),
             ("DISPLAY_MODE", display.mode as f64),
             (
                 if display.mode == 0 {
@@ -1104,13 +1108,14 @@ impl Renderer {
         let display = DisplaySettings::default();
         let mut lighting_pipelines = HashMap::new();
         lighting_pipelines.insert(
-            DisplayKey::of(&display),
+            (DisplayKey::of(&display), 1),
             LightingPipelines::new(
                 &device,
                 &li_module,
                 &li_layout,
                 &fixed,
                 DisplayKey::of(&display),
+                1,
             ),
         );
 
@@ -1220,6 +1225,7 @@ impl Renderer {
             lamp_count,
             profile_extents: profiles.iter().map(shadow::lit_extent).collect(),
             shadow_maps_rendered: 0,
+            lamp_group: 1,
             profile_count: profiles.len(),
             gbuffer_pipeline,
             shadow_pipeline,
@@ -1380,6 +1386,11 @@ impl Renderer {
         self.shadow_maps_rendered
     }
 
+    /// Lamps per shadow lookup in the last frame's lighting pass (`shadow::lamp_group`).
+    pub fn lamp_group(&self) -> u32 {
+        self.lamp_group
+    }
+
     /// Sets every lamp's state for the next frame (exactly `lamp_count` lamps).
     pub fn set_lamps(&mut self, lamps: &[LampState]) -> Result<(), GpuError> {
         if lamps.len() != self.lamp_count {
@@ -1399,8 +1410,9 @@ impl Renderer {
         Ok(())
     }
 
-    /// Writes the frame's uniforms; returns the number of shadow clusters (= shadow layers used).
-    fn upload(&self) -> Result<usize, GpuError> {
+    /// Writes the frame's uniforms; returns the number of shadow clusters (= shadow layers used)
+    /// and the lighting pass's lamp group (`shadow::lamp_group`).
+    fn upload(&self) -> Result<(usize, u32), GpuError> {
         let cam = self
             .camera
             .ok_or_else(|| GpuError::Config("no camera set".into()))?;
@@ -1503,13 +1515,14 @@ impl Renderer {
             self.queue
                 .write_buffer(&self.shadow_view_buffer, 0, &shadow_views);
         }
-        Ok(clusters.len())
+        Ok((clusters.len(), shadow::lamp_group(&clusters)))
     }
 
     /// Encodes and submits one frame (shadow maps, G-buffer, lighting + display).
     pub fn render(&mut self) -> Result<wgpu::SubmissionIndex, GpuError> {
-        let clusters = self.upload()?;
+        let (clusters, group) = self.upload()?;
         self.shadow_maps_rendered = if self.cfg.shadows { clusters } else { 0 };
+        self.lamp_group = group;
         let mut enc = self.device.create_command_encoder(&Default::default());
         let layers: Vec<usize> = if self.cfg.shadows {
             (0..clusters).collect()
@@ -1597,8 +1610,10 @@ impl Renderer {
                 (&self.device, &self.li_module, &self.li_layout, &self.fixed);
             let pipelines = self
                 .lighting_pipelines
-                .entry(key)
-                .or_insert_with(|| LightingPipelines::new(device, module, layout, fixed, key));
+                .entry((key, group))
+                .or_insert_with(|| {
+                    LightingPipelines::new(device, module, layout, fixed, key, group)
+                });
             let ev = self.out_e.create_view(&Default::default());
             let lv = self.out_l.create_view(&Default::default());
             let dv = self.out_display.create_view(&wgpu::TextureViewDescriptor {

@@ -149,6 +149,19 @@ pub fn cluster_lamps(
         .collect()
 }
 
+/// Largest lamp group of the lighting pass (1, 2, 4 or 8) that divides every cluster's size: the
+/// pass reads one shadow lookup per group of that many consecutive lamps (all of one cluster),
+/// with the group as a pipeline constant, so its inner loop has a fixed count. (A loop over the
+/// clusters' own sizes measured slower on llvmpipe than a lookup per lamp.)
+pub fn lamp_group(clusters: &[ShadowCluster]) -> u32 {
+    [8u32, 4, 2]
+        .into_iter()
+        .find(|&g| {
+            !clusters.is_empty() && clusters.iter().all(|c| c.members.len() % g as usize == 0)
+        })
+        .unwrap_or(1)
+}
+
 /// The union of the members' lit extents seen in the cluster frame (a tangent-plane rectangle
 /// maps to a quadrilateral under a rotation, so its corners bound it), grown by the parallax margin.
 fn cluster_extent(
@@ -258,6 +271,21 @@ mod tests {
         assert_eq!(c[1].world_from_shadow, lamps[2].world_from_lamp);
         // radius 0: one cluster per position
         assert_eq!(cluster_lamps(&lamps, &ext, 0.0).len(), 5);
+    }
+
+    #[test]
+    fn lamp_group_divides_every_cluster() {
+        let c = |n: usize| ShadowCluster {
+            members: (0..n).collect(),
+            world_from_shadow: DAffine3::IDENTITY,
+            extent: [-1.0, 1.0, -1.0, 1.0],
+        };
+        assert_eq!(lamp_group(&[c(4), c(4)]), 4);
+        assert_eq!(lamp_group(&[c(8), c(16)]), 8);
+        assert_eq!(lamp_group(&[c(4), c(6)]), 2);
+        assert_eq!(lamp_group(&[c(4), c(3)]), 1);
+        assert_eq!(lamp_group(&[c(1)]), 1);
+        assert_eq!(lamp_group(&[]), 1);
     }
 
     #[test]

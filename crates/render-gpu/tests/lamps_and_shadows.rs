@@ -417,6 +417,8 @@ fn lamps_of_one_housing_share_a_shadow_map() {
         r.set_lamps(&lamps).unwrap();
         let img = r.render_and_read().unwrap();
         assert_eq!(r.shadow_maps_rendered(), maps, "radius {radius} m");
+        // four lamps per housing: one shadow lookup per four lamps; radius 0: one per lamp
+        assert_eq!(r.lamp_group(), if maps == 2 { 4 } else { 1 });
         let (mut pairs, mut dark_ok, mut dark) = (Vec::new(), 0, 0);
         for i in 0..img.illuminance_lx.len() {
             let p = img.position_m[i];
@@ -453,6 +455,53 @@ fn lamps_of_one_housing_share_a_shadow_map() {
             "{dark_ok}/{dark}"
         );
         images.push(img.illuminance_lx);
+    }
+    // One lamp off: housings of 4 and 3 lit lamps, one lookup per lamp again (group 1).
+    {
+        let mut off = lamps.clone();
+        off[3].scale = 0.0;
+        let cfg = RenderConfig {
+            width: 320,
+            height: 180,
+            variant: Variant::Map2d,
+            ..Default::default()
+        };
+        let mut r = Renderer::new(
+            &ctx,
+            cfg,
+            &case.triangles(),
+            &[GpuMaterial::lambert(0.3)],
+            &profiles,
+            off.len(),
+        )
+        .unwrap();
+        r.set_camera(driver_camera());
+        r.set_lamps(&off).unwrap();
+        let img = r.render_and_read().unwrap();
+        assert_eq!((r.shadow_maps_rendered(), r.lamp_group()), (2, 1));
+        let mut pairs = Vec::new();
+        for i in 0..img.illuminance_lx.len() {
+            let p = img.position_m[i];
+            if p[0].is_nan() {
+                continue;
+            }
+            let nn = img.normal[i];
+            let (e, edge) = case.cpu(
+                &profiles,
+                &off,
+                DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64),
+                DVec3::new(nn[0] as f64, nn[1] as f64, nn[2] as f64),
+            );
+            if !edge && e >= 1.0 {
+                pairs.push((img.illuminance_lx[i] as f64, e));
+            }
+        }
+        let (med, p99, n) = rel_stats(&pairs);
+        eprintln!("one lamp off (group 1): median {med:.1e} p99 {p99:.1e} over {n} px");
+        assert!(
+            n > 1000 && med < 0.01 && p99 < 0.05,
+            "median {med} p99 {p99}"
+        );
     }
     // the two differ only near shadow edges: a small share of the lit pixels
     let (lit, differ) = images[1]

@@ -17,6 +17,8 @@ override VARIANT: u32 = 0u;
 // is the same for all pixels of a frame is a pipeline constant, so the compiler removes the
 // branches not taken. (A software rasteriser runs both sides of every branch, uniform or not.)
 override SHADOWS: bool = true;
+// lamps per shadow lookup (1, 2, 4, 8; shadow.rs `lamp_group`)
+override LAMP_GROUP: u32 = 1u;
 // 0 display mapping of L, 1 false colour of L (photopic Y), 2 false colour of E
 override DISPLAY_MODE: u32 = 0u;
 // the display mapping's modes (colorimetry DisplayParamsGpu::modes): norm, tone curve, transfer
@@ -343,40 +345,44 @@ fn fs_lighting(@builtin(position) frag: vec4<f32>) -> FsOut {
     var e_sum = 0.0;
     var l_sum = vec3<f32>(0.0);
     var l_y = 0.0; // photopic luminance of the model (lamp rgb and tint are luminance-normalised)
-    // The lit lamps, cluster by cluster (shadow.rs `cluster_lamps`): the lamps of a cluster read
-    // one shadow map. (One lookup per cluster in a nested loop measured slower on llvmpipe than a
-    // lookup per lamp in one loop: the nested loop's overhead outweighs the saved lookups.)
+    // The lit lamps, cluster by cluster (shadow.rs `cluster_lamps`), in groups of LAMP_GROUP
+    // consecutive lamps of one cluster (`lamp_group`): one shadow lookup per group, at its first
+    // lamp, whose distance sets the normal offset. The inner loop's count is a constant.
     let count = frame.info.z;
-    for (var li = 0u; li < count; li = li + 1u) {
-        let lamp = lamps[li];
-        let v = p - lamp.position_world.xyz;
-        let r2 = dot(v, v);
-        let inv_r = inverseSqrt(r2);
-        let r = r2 * inv_r;
-        let to_lamp = -v * inv_r;
-        let cos_a = dot(n, to_lamp);
-        // light from behind the shading normal or behind the visible face cannot reach it
-        if (cos_a <= 0.0 || dot(gnorm, to_lamp) <= 0.0) {
-            continue;
+    for (var g = 0u; g < count; g = g + LAMP_GROUP) {
+        let head = lamps[g];
+        let vis = visibility(head, p, gnorm, length(p - head.position_world.xyz));
+        for (var k = 0u; k < LAMP_GROUP; k = k + 1u) {
+            let lamp = lamps[g + k];
+            let v = p - lamp.position_world.xyz;
+            let r2 = dot(v, v);
+            let inv_r = inverseSqrt(r2);
+            let r = r2 * inv_r;
+            let to_lamp = -v * inv_r;
+            let cos_a = dot(n, to_lamp);
+            // light from behind the shading normal or behind the visible face cannot reach it
+            if (cos_a <= 0.0 || dot(gnorm, to_lamp) <= 0.0) {
+                continue;
+            }
+            // lamp-frame direction, not normalised: every lookup below is scale-invariant (atan2 only)
+            let d = (lamp.lamp_from_world * vec4<f32>(v, 0.0)).xyz;
+            var e1: f32; // I / r², lux at normal incidence
+            if (VARIANT == 0u) {
+                e1 = intensity_direct(lamp.ids.x, d) / r2;
+            } else if (VARIANT == 1u) {
+                e1 = intensity_map2d(lamp.ids.x, d) / r2;
+            } else {
+                e1 = e_over_volume(lamp.ids.w, d, r);
+            }
+            if (e1 <= 0.0) {
+                continue;
+            }
+            let e_perp = e1 * vis; // E⊥ = I/r² · visibility (lx)
+            e_sum = e_sum + e_perp * cos_a * lamp.rgb_scale.w;
+            let l_i = e_perp * luminance_per_perp_lx(mat, n, to_lamp, to_eye);
+            l_sum = l_sum + lamp.rgb_scale.xyz * l_i;
+            l_y = l_y + lamp.rgb_scale.w * l_i;
         }
-        // lamp-frame direction, not normalised: every lookup below is scale-invariant (atan2 only)
-        let d = (lamp.lamp_from_world * vec4<f32>(v, 0.0)).xyz;
-        var e1: f32; // I / r², lux at normal incidence
-        if (VARIANT == 0u) {
-            e1 = intensity_direct(lamp.ids.x, d) / r2;
-        } else if (VARIANT == 1u) {
-            e1 = intensity_map2d(lamp.ids.x, d) / r2;
-        } else {
-            e1 = e_over_volume(lamp.ids.w, d, r);
-        }
-        if (e1 <= 0.0) {
-            continue;
-        }
-        let e_perp = e1 * visibility(lamp, p, gnorm, r); // E⊥ = I/r² · visibility (lx)
-        e_sum = e_sum + e_perp * cos_a * lamp.rgb_scale.w;
-        let l_i = e_perp * luminance_per_perp_lx(mat, n, to_lamp, to_eye);
-        l_sum = l_sum + lamp.rgb_scale.xyz * l_i;
-        l_y = l_y + lamp.rgb_scale.w * l_i;
     }
     // ambient: ρ_d · E_ambient / π (scene::Environment)
     let ambient = mat.p0.x * frame.env.y / PI;
