@@ -1,13 +1,16 @@
 //! nightdrive's real-time renderer on wgpu (headless here; the window builds on it).
 //!
 //! Deferred pipeline per frame ([`Renderer::render`]):
-//! 1. one depth map per lamp (reversed infinite perspective along the lamp's x axis, fitted to
-//!    where its distribution is non-zero; [`shadow`]);
+//! 1. one depth map per lamp cluster — the lit lamps of one housing, within
+//!    `RenderConfig::shadow_cluster_m` (0.25 m) of each other — rendered from the members'
+//!    centroid (reversed infinite perspective, fitted to where their distributions are non-zero;
+//!    [`shadow`], with the error bound at shadow edges);
 //! 2. G-buffer: world position and camera-facing normal in `Rgba32Float`, material id;
 //! 3. lighting + display in one full-screen pass: per pixel and lamp `E = I(d)·cos α / r²`
 //!    (thesis eq. 9) times the shadow-map visibility (2×2 PCF), luminance with the port of
 //!    `scene::material` (materials.wgsl), then the display mapping. Outputs: E in `R32Float` (lx),
-//!    luminance in `Rgba32Float` (linear RGB cd/m² + Y), display in `Rgba8Unorm`.
+//!    luminance in `Rgba32Float` (linear RGB cd/m² + Y), display in `Rgba8Unorm` (written through
+//!    an `Rgba8UnormSrgb` view when the transfer is sRGB, so the target does the encode).
 //!
 //! Lighting variants ([`Variant`]): `direct` (bilinear in the file's own grid from storage
 //! buffers; exact), `map2d` (candela maps over square-root-warped H-V angles, [`map`]), `volume3d`
@@ -25,6 +28,10 @@
 //!   sides of every branch); one pipeline pair per display setting, created when first used;
 //! - the full-screen pass is split by the G-buffer depth into surface and background pixels, so
 //!   the lamp loop never runs for the sky.
+//! - lamps of one cluster share a shadow map (2 maps instead of 8 for two housings) and, in
+//!   groups of 1/2/4/8 lamps (a pipeline constant, [`shadow::lamp_group`]), one shadow lookup;
+//! - candela maps are square-root warped, so road pixels below the cut-off find neighbouring
+//!   pixels' texels in cache ([`map`]).
 
 pub mod bench;
 pub mod context;
