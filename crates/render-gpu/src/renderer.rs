@@ -345,6 +345,8 @@ pub struct Renderer {
     lamp_group: u32,
     profile_count: usize,
     gbuffer_pipeline: wgpu::RenderPipeline,
+    /// Marks the G-buffer's background pixels (depth 1) after the scene (`fs_background`).
+    gbuffer_background_pipeline: wgpu::RenderPipeline,
     shadow_pipeline: wgpu::RenderPipeline,
     /// The lighting pass, specialised per display setting (created when first needed).
     /// Per display key and lamp group (`shadow::lamp_group`), created when first used.
@@ -1055,6 +1057,45 @@ impl Renderer {
             multiview_mask: None,
             cache: None,
         });
+        // Instead of clearing the two float targets (~3 ms a frame at 1280×720 on llvmpipe): a
+        // full-screen triangle at depth 1 with the depth test `1 == stored` writes the background
+        // marker (position w = 0) where the scene left no surface; the normals there stay stale
+        // (write mask empty; nothing reads them: the lighting pass splits by depth too).
+        let gbuffer_background_pipeline =
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("gbuffer background"),
+                layout: Some(&layout(&gb_bgl)),
+                vertex: wgpu::VertexState {
+                    module: &gb_module,
+                    entry_point: Some("vs_fullscreen"),
+                    compilation_options: Default::default(),
+                    buffers: &[],
+                },
+                primitive: Default::default(),
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: wgpu::TextureFormat::Depth32Float,
+                    depth_write_enabled: Some(false),
+                    depth_compare: Some(wgpu::CompareFunction::Equal),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: Default::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &gb_module,
+                    entry_point: Some("fs_background"),
+                    compilation_options: Default::default(),
+                    targets: &[
+                        color(wgpu::TextureFormat::Rgba32Float),
+                        Some(wgpu::ColorTargetState {
+                            format: wgpu::TextureFormat::Rgba32Float,
+                            blend: None,
+                            write_mask: wgpu::ColorWrites::empty(),
+                        }),
+                    ],
+                }),
+                multiview_mask: None,
+                cache: None,
+            });
         let shadow_vertex_layout = wgpu::VertexBufferLayout {
             array_stride: size_of::<Vertex>() as u64,
             step_mode: wgpu::VertexStepMode::Vertex,
@@ -1228,6 +1269,7 @@ impl Renderer {
             lamp_group: 1,
             profile_count: profiles.len(),
             gbuffer_pipeline,
+            gbuffer_background_pipeline,
             shadow_pipeline,
             lighting_pipelines,
             li_module,
@@ -1567,8 +1609,10 @@ impl Renderer {
         {
             let pv = self.g_position.create_view(&Default::default());
             let nv = self.g_normal.create_view(&Default::default());
-            let clear = |c: wgpu::Color| wgpu::Operations {
-                load: wgpu::LoadOp::Clear(c),
+            // No colour clears: surfaces write every G-buffer texel they cover and the background
+            // pipeline marks the rest (see `gbuffer_background_pipeline`).
+            let keep = wgpu::Operations {
+                load: wgpu::LoadOp::Load,
                 store: wgpu::StoreOp::Store,
             };
             let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -1578,13 +1622,13 @@ impl Renderer {
                         view: &pv,
                         depth_slice: None,
                         resolve_target: None,
-                        ops: clear(wgpu::Color::TRANSPARENT),
+                        ops: keep,
                     }),
                     Some(wgpu::RenderPassColorAttachment {
                         view: &nv,
                         depth_slice: None,
                         resolve_target: None,
-                        ops: clear(wgpu::Color::TRANSPARENT),
+                        ops: keep,
                     }),
                 ],
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
@@ -1603,6 +1647,8 @@ impl Renderer {
             pass.set_bind_group(0, &self.gbuffer_bind, &[]);
             pass.set_vertex_buffer(0, self.vertex_buffer.slice(..));
             pass.draw(0..self.vertex_count, 0..1);
+            pass.set_pipeline(&self.gbuffer_background_pipeline);
+            pass.draw(0..3, 0..1);
         }
         {
             let key = DisplayKey::of(&self.display);
@@ -1710,8 +1756,19 @@ impl Renderer {
             luminance: l,
             display_rgba8: d,
             position_m: p.iter().map(position_or_nan).collect(),
-            normal: n.iter().map(|q| oct_decode(q[0], q[1])).collect(),
-            geometric_normal: n.iter().map(|q| oct_decode(q[2], q[3])).collect(),
+            // background texels keep stale normals (no clear): report the cleared value there
+            normal: n
+                .iter()
+                .zip(&p)
+                .map(|(q, pq)| if pq[3] < 0.5 { [0.0; 4] } else { *q })
+                .map(|q| oct_decode(q[0], q[1]))
+                .collect(),
+            geometric_normal: n
+                .iter()
+                .zip(&p)
+                .map(|(q, pq)| if pq[3] < 0.5 { [0.0; 4] } else { *q })
+                .map(|q| oct_decode(q[2], q[3]))
+                .collect(),
         })
     }
 
