@@ -32,6 +32,8 @@
 //!   groups of 1/2/4/8 lamps (a pipeline constant, [`shadow::lamp_group`]), one shadow lookup;
 //! - candela maps are square-root warped, so road pixels below the cut-off find neighbouring
 //!   pixels' texels in cache ([`map`]).
+//! - no colour clears: the G-buffer marks its background with a depth-1 full-screen triangle
+//!   (depth test Equal), and the lighting pass's two pipelines write every pixel.
 
 pub mod bench;
 pub mod context;
