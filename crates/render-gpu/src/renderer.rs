@@ -486,47 +486,62 @@ impl LightingPipelines {
                 write_mask: wgpu::ColorWrites::ALL,
             })
         };
+        let targets = [
+            color(wgpu::TextureFormat::R32Float),
+            color(wgpu::TextureFormat::Rgba32Float),
+            color(display.display_format()),
+        ];
         let pipeline = |entry: &str, compare: wgpu::CompareFunction| {
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(entry),
-                layout: Some(layout),
-                vertex: wgpu::VertexState {
-                    module,
-                    entry_point: Some("vs_fullscreen"),
-                    compilation_options: Default::default(),
-                    buffers: &[],
-                },
-                primitive: Default::default(),
-                depth_stencil: Some(wgpu::DepthStencilState {
-                    format: wgpu::TextureFormat::Depth32Float,
-                    depth_write_enabled: Some(false),
-                    depth_compare: Some(compare),
-                    stencil: Default::default(),
-                    bias: Default::default(),
-                }),
-                multisample: Default::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module,
-                    entry_point: Some(entry),
-                    compilation_options: wgpu::PipelineCompilationOptions {
-                        constants: &constants,
-                        zero_initialize_workgroup_memory: false,
-                    },
-                    targets: &[
-                        color(wgpu::TextureFormat::R32Float),
-                        color(wgpu::TextureFormat::Rgba32Float),
-                        color(display.display_format()),
-                    ],
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
+            fullscreen_pipeline(device, layout, module, entry, compare, &constants, &targets)
         };
         Self {
             surface: pipeline("fs_lighting", wgpu::CompareFunction::Greater),
             background: pipeline("fs_background", wgpu::CompareFunction::Equal),
         }
     }
+}
+
+/// A pipeline drawing the full-screen triangle at depth 1 (`vs_fullscreen`, fullscreen.wgsl)
+/// with the depth test `1 <compare> stored` (read only) and fragment entry `entry`.
+fn fullscreen_pipeline(
+    device: &wgpu::Device,
+    layout: &wgpu::PipelineLayout,
+    module: &wgpu::ShaderModule,
+    entry: &str,
+    compare: wgpu::CompareFunction,
+    constants: &[(&str, f64)],
+    targets: &[Option<wgpu::ColorTargetState>],
+) -> wgpu::RenderPipeline {
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some(entry),
+        layout: Some(layout),
+        vertex: wgpu::VertexState {
+            module,
+            entry_point: Some("vs_fullscreen"),
+            compilation_options: Default::default(),
+            buffers: &[],
+        },
+        primitive: Default::default(),
+        depth_stencil: Some(wgpu::DepthStencilState {
+            format: wgpu::TextureFormat::Depth32Float,
+            depth_write_enabled: Some(false),
+            depth_compare: Some(compare),
+            stencil: Default::default(),
+            bias: Default::default(),
+        }),
+        multisample: Default::default(),
+        fragment: Some(wgpu::FragmentState {
+            module,
+            entry_point: Some(entry),
+            compilation_options: wgpu::PipelineCompilationOptions {
+                constants,
+                zero_initialize_workgroup_memory: false,
+            },
+            targets,
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
 }
 
 fn target(
@@ -1061,41 +1076,22 @@ impl Renderer {
         // full-screen triangle at depth 1 with the depth test `1 == stored` writes the background
         // marker (position w = 0) where the scene left no surface; the normals there stay stale
         // (write mask empty; nothing reads them: the lighting pass splits by depth too).
-        let gbuffer_background_pipeline =
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some("gbuffer background"),
-                layout: Some(&layout(&gb_bgl)),
-                vertex: wgpu::VertexState {
-                    module: &gb_module,
-                    entry_point: Some("vs_fullscreen"),
-                    compilation_options: Default::default(),
-                    buffers: &[],
-                },
-                primitive: Default::default(),
-                depth_stencil: Some(wgpu::DepthStencilState {
-                    format: wgpu::TextureFormat::Depth32Float,
-                    depth_write_enabled: Some(false),
-                    depth_compare: Some(wgpu::CompareFunction::Equal),
-                    stencil: Default::default(),
-                    bias: Default::default(),
+        let gbuffer_background_pipeline = fullscreen_pipeline(
+            &device,
+            &layout(&gb_bgl),
+            &gb_module,
+            "fs_background",
+            wgpu::CompareFunction::Equal,
+            &[],
+            &[
+                color(wgpu::TextureFormat::Rgba32Float),
+                Some(wgpu::ColorTargetState {
+                    format: wgpu::TextureFormat::Rgba32Float,
+                    blend: None,
+                    write_mask: wgpu::ColorWrites::empty(),
                 }),
-                multisample: Default::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: &gb_module,
-                    entry_point: Some("fs_background"),
-                    compilation_options: Default::default(),
-                    targets: &[
-                        color(wgpu::TextureFormat::Rgba32Float),
-                        Some(wgpu::ColorTargetState {
-                            format: wgpu::TextureFormat::Rgba32Float,
-                            blend: None,
-                            write_mask: wgpu::ColorWrites::empty(),
-                        }),
-                    ],
-                }),
-                multiview_mask: None,
-                cache: None,
-            });
+            ],
+        );
         let shadow_vertex_layout = wgpu::VertexBufferLayout {
             array_stride: size_of::<Vertex>() as u64,
             step_mode: wgpu::VertexStepMode::Vertex,

@@ -6,6 +6,7 @@ pub const GBUFFER_WGSL: &str = include_str!("shaders/gbuffer.wgsl");
 pub const SHADOW_WGSL: &str = include_str!("shaders/shadow.wgsl");
 pub const LIGHTING_WGSL: &str = include_str!("shaders/lighting.wgsl");
 pub const MATERIALS_WGSL: &str = include_str!("shaders/materials.wgsl");
+pub const FULLSCREEN_WGSL: &str = include_str!("shaders/fullscreen.wgsl");
 
 /// For shader development: with `NIGHTDRIVE_WGSL_DIR` set, the files are read from that folder
 /// at run time instead of the copies compiled in.
@@ -18,8 +19,9 @@ fn source(name: &str, built_in: &str) -> String {
     built_in.to_string()
 }
 
+/// gbuffer.wgsl with the full-screen triangle (fullscreen.wgsl) appended.
 pub fn gbuffer_source() -> String {
-    source("gbuffer.wgsl", GBUFFER_WGSL)
+    source("gbuffer.wgsl", GBUFFER_WGSL) + &source("fullscreen.wgsl", FULLSCREEN_WGSL)
 }
 
 pub fn shadow_source() -> String {
@@ -58,14 +60,15 @@ impl LampBinding {
 }
 
 /// The lighting pass: lighting.wgsl with the lamp binding, the map parameterisation, the
-/// material port and the display mapping spliced in at their markers. The variant is a pipeline
-/// constant (`VARIANT`).
+/// material port and the display mapping spliced in at their markers, and the full-screen
+/// triangle (fullscreen.wgsl) appended. The variant is a pipeline constant (`VARIANT`).
 pub fn lighting_source(map: &MapSpec, lamps: LampBinding) -> String {
     source("lighting.wgsl", LIGHTING_WGSL)
         .replace("//LAMP_BINDING", &lamps.wgsl())
         .replace("//MAP_PARAMETERISATION", &crate::map::wgsl(map))
         .replace("//MATERIALS", &source("materials.wgsl", MATERIALS_WGSL))
         .replace("//DISPLAY", colorimetry::display::DISPLAY_WGSL)
+        + &source("fullscreen.wgsl", FULLSCREEN_WGSL)
 }
 
 pub(crate) fn module(device: &wgpu::Device, label: &str, source: &str) -> wgpu::ShaderModule {

@@ -98,15 +98,10 @@ fn fs_main(i: VsOut) -> GOut {
     return o;
 }
 
-// Background marker (renderer.rs `gbuffer_background_pipeline`): a full-screen triangle at depth 1
-// drawn after the scene with the depth test `1 == stored` writes position w = 0 (no surface) where
-// the scene drew nothing, instead of a clear of both targets; the normals' write mask is empty.
-@vertex
-fn vs_fullscreen(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
-    let x = f32((i << 1u) & 2u) * 2.0 - 1.0;
-    let y = f32(i & 2u) * 2.0 - 1.0;
-    return vec4<f32>(x, y, 1.0, 1.0);
-}
+// Background marker (renderer.rs `gbuffer_background_pipeline`): the full-screen triangle
+// `vs_fullscreen` (fullscreen.wgsl, appended) drawn after the scene with the depth test
+// `1 == stored` writes position w = 0 (no surface) where the scene drew nothing, instead of a
+// clear of both targets; the normals' write mask is empty.
 
 @fragment
 fn fs_background() -> GOut {

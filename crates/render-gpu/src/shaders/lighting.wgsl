@@ -301,14 +301,8 @@ struct FsOut {
     @location(2) display: vec4<f32>,
 }
 
-// Full-screen triangle at depth 1 (the G-buffer's clear value): the pipelines' depth tests split
+// The full-screen triangle `vs_fullscreen` (fullscreen.wgsl, appended): its depth tests split
 // it into surface pixels (fs_lighting, depth 1 > stored) and background pixels (fs_background).
-@vertex
-fn vs_fullscreen(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
-    let x = f32((i << 1u) & 2u) * 2.0 - 1.0;
-    let y = f32(i & 2u) * 2.0 - 1.0;
-    return vec4<f32>(x, y, 1.0, 1.0);
-}
 
 fn background() -> FsOut {
     var o: FsOut;
