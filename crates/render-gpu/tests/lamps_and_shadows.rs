@@ -99,6 +99,47 @@ impl Case {
         }
         (e, edge)
     }
+    /// The renderer's E against [`Case::cpu`] over the image's surface pixels away from shadow
+    /// edges: (GPU, CPU) pairs where the CPU E ≥ 1 lx, and how many CPU-dark pixels (E = 0) are
+    /// dark (< 0.01 lx) on the GPU too.
+    fn compare(
+        &self,
+        profiles: &[photometry::IntensityDistribution],
+        lamps: &[LampState],
+        img: &render_gpu::FrameImages,
+    ) -> Comparison {
+        let mut c = Comparison::default();
+        for i in 0..img.illuminance_lx.len() {
+            let p = img.position_m[i];
+            if p[0].is_nan() {
+                continue;
+            }
+            let nn = img.normal[i];
+            let (e, edge) = self.cpu(
+                profiles,
+                lamps,
+                DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64),
+                DVec3::new(nn[0] as f64, nn[1] as f64, nn[2] as f64),
+            );
+            if edge {
+                continue;
+            }
+            if e >= 1.0 {
+                c.pairs.push((img.illuminance_lx[i] as f64, e));
+            } else if e == 0.0 {
+                c.dark += 1;
+                c.dark_ok += usize::from(img.illuminance_lx[i] < 0.01);
+            }
+        }
+        c
+    }
+}
+
+#[derive(Default)]
+struct Comparison {
+    pairs: Vec<(f64, f64)>,
+    dark: usize,
+    dark_ok: usize,
 }
 
 fn lamp_row(count: usize, frame: usize) -> Vec<LampState> {
@@ -151,32 +192,11 @@ fn run(count: usize, variant: Variant, frames: usize) {
         let lamps = lamp_row(count, frame);
         r.set_lamps(&lamps).unwrap();
         let img = r.render_and_read().unwrap();
-        let (mut pairs, mut dark_ok, mut dark) = (Vec::new(), 0, 0);
-        for i in 0..img.illuminance_lx.len() {
-            let p = img.position_m[i];
-            if p[0].is_nan() {
-                continue;
-            }
-            let p = DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64);
-            let nn = img.normal[i];
-            let (e, edge) = case.cpu(
-                &profiles,
-                &lamps,
-                p,
-                DVec3::new(nn[0] as f64, nn[1] as f64, nn[2] as f64),
-            );
-            if edge {
-                continue;
-            }
-            if e >= 1.0 {
-                pairs.push((img.illuminance_lx[i] as f64, e));
-            } else if e == 0.0 {
-                dark += 1;
-                if img.illuminance_lx[i] < 0.01 {
-                    dark_ok += 1;
-                }
-            }
-        }
+        let Comparison {
+            pairs,
+            dark,
+            dark_ok,
+        } = case.compare(&profiles, &lamps, &img);
         let (med, p99, n) = rel_stats(&pairs);
         eprintln!(
             "{} lamps={count} frame={frame}: median {med:.1e} p99 {p99:.1e} over {n} px; fully shadowed {dark_ok}/{dark} dark",
@@ -348,23 +368,7 @@ fn lamps_beyond_the_uniform_limit_use_a_storage_buffer() {
     let lamps = lamp_row(count, 0);
     r.set_lamps(&lamps).unwrap();
     let img = r.render_and_read().unwrap();
-    let mut pairs = Vec::new();
-    for i in 0..img.illuminance_lx.len() {
-        let p = img.position_m[i];
-        if p[0].is_nan() {
-            continue;
-        }
-        let nn = img.normal[i];
-        let (e, _) = case.cpu(
-            &profiles,
-            &lamps,
-            DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64),
-            DVec3::new(nn[0] as f64, nn[1] as f64, nn[2] as f64),
-        );
-        if e >= 1.0 {
-            pairs.push((img.illuminance_lx[i] as f64, e));
-        }
-    }
+    let pairs = case.compare(&profiles, &lamps, &img).pairs;
     let (med, p99, n) = rel_stats(&pairs);
     eprintln!("{count} lamps (storage buffer): median {med:.1e} p99 {p99:.1e} over {n} px");
     assert!(
@@ -395,8 +399,7 @@ fn lamps_of_one_housing_share_a_shadow_map() {
             )
         })
         .collect();
-    let mut images = Vec::new();
-    for (radius, maps) in [(RenderConfig::default().shadow_cluster_m, 2), (0.0, 8)] {
+    let renderer = |radius: f64| {
         let cfg = RenderConfig {
             width: 320,
             height: 180,
@@ -414,95 +417,49 @@ fn lamps_of_one_housing_share_a_shadow_map() {
         )
         .unwrap();
         r.set_camera(driver_camera());
-        r.set_lamps(&lamps).unwrap();
+        r
+    };
+    // the frame's E against the independent per-lamp evaluation, away from shadow edges
+    let check = |r: &mut Renderer, lamps: &[LampState], what: &str| {
+        r.set_lamps(lamps).unwrap();
         let img = r.render_and_read().unwrap();
-        assert_eq!(r.shadow_maps_rendered(), maps, "radius {radius} m");
-        // four lamps per housing: one shadow lookup per four lamps; radius 0: one per lamp
-        assert_eq!(r.lamp_group(), if maps == 2 { 4 } else { 1 });
-        let (mut pairs, mut dark_ok, mut dark) = (Vec::new(), 0, 0);
-        for i in 0..img.illuminance_lx.len() {
-            let p = img.position_m[i];
-            if p[0].is_nan() {
-                continue;
-            }
-            let nn = img.normal[i];
-            let (e, edge) = case.cpu(
-                &profiles,
-                &lamps,
-                DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64),
-                DVec3::new(nn[0] as f64, nn[1] as f64, nn[2] as f64),
-            );
-            if edge {
-                continue;
-            }
-            if e >= 1.0 {
-                pairs.push((img.illuminance_lx[i] as f64, e));
-            } else if e == 0.0 {
-                dark += 1;
-                dark_ok += usize::from(img.illuminance_lx[i] < 0.01);
-            }
-        }
-        let (med, p99, n) = rel_stats(&pairs);
+        let c = case.compare(&profiles, lamps, &img);
+        let (med, p99, n) = rel_stats(&c.pairs);
         eprintln!(
-            "radius {radius} m, {maps} shadow maps: median {med:.1e} p99 {p99:.1e} over {n} px; shadowed {dark_ok}/{dark} dark"
+            "{what}: {} shadow maps, lamp group {}: median {med:.1e} p99 {p99:.1e} over {n} px; shadowed {}/{} dark",
+            r.shadow_maps_rendered(),
+            r.lamp_group(),
+            c.dark_ok,
+            c.dark
         );
         assert!(
             n > 1000 && med < 0.01 && p99 < 0.05,
-            "median {med} p99 {p99}"
+            "{what}: median {med} p99 {p99}"
         );
         assert!(
-            dark > 0 && dark_ok as f64 >= 0.99 * dark as f64,
-            "{dark_ok}/{dark}"
+            c.dark > 0 && c.dark_ok as f64 >= 0.99 * c.dark as f64,
+            "{what}: {}/{}",
+            c.dark_ok,
+            c.dark
         );
-        images.push(img.illuminance_lx);
-    }
-    // One lamp off: housings of 4 and 3 lit lamps, one lookup per lamp again (group 1).
-    {
-        let mut off = lamps.clone();
-        off[3].scale = 0.0;
-        let cfg = RenderConfig {
-            width: 320,
-            height: 180,
-            variant: Variant::Map2d,
-            ..Default::default()
-        };
-        let mut r = Renderer::new(
-            &ctx,
-            cfg,
-            &case.triangles(),
-            &[GpuMaterial::lambert(0.3)],
-            &profiles,
-            off.len(),
-        )
-        .unwrap();
-        r.set_camera(driver_camera());
-        r.set_lamps(&off).unwrap();
-        let img = r.render_and_read().unwrap();
-        assert_eq!((r.shadow_maps_rendered(), r.lamp_group()), (2, 1));
-        let mut pairs = Vec::new();
-        for i in 0..img.illuminance_lx.len() {
-            let p = img.position_m[i];
-            if p[0].is_nan() {
-                continue;
-            }
-            let nn = img.normal[i];
-            let (e, edge) = case.cpu(
-                &profiles,
-                &off,
-                DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64),
-                DVec3::new(nn[0] as f64, nn[1] as f64, nn[2] as f64),
-            );
-            if !edge && e >= 1.0 {
-                pairs.push((img.illuminance_lx[i] as f64, e));
-            }
-        }
-        let (med, p99, n) = rel_stats(&pairs);
-        eprintln!("one lamp off (group 1): median {med:.1e} p99 {p99:.1e} over {n} px");
-        assert!(
-            n > 1000 && med < 0.01 && p99 < 0.05,
-            "median {med} p99 {p99}"
-        );
-    }
+        img.illuminance_lx
+    };
+    let mut shared = renderer(RenderConfig::default().shadow_cluster_m);
+    let mut per_lamp = renderer(0.0);
+    // four lamps per housing: two maps and one shadow lookup per four lamps; radius 0: one each
+    let e_shared = check(&mut shared, &lamps, "default radius");
+    assert_eq!((shared.shadow_maps_rendered(), shared.lamp_group()), (2, 4));
+    let e_exact = check(&mut per_lamp, &lamps, "radius 0");
+    assert_eq!(
+        (per_lamp.shadow_maps_rendered(), per_lamp.lamp_group()),
+        (8, 1)
+    );
+    // one lamp off, next frame: housings of 4 and 3 lit lamps, one lookup per lamp (group 1)
+    let mut off = lamps.clone();
+    off[3].scale = 0.0;
+    check(&mut shared, &off, "one lamp off");
+    assert_eq!((shared.shadow_maps_rendered(), shared.lamp_group()), (2, 1));
+    let images = [e_shared, e_exact];
     // the two differ only near shadow edges: a small share of the lit pixels
     let (lit, differ) = images[1]
         .iter()
