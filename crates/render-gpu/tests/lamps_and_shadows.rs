@@ -99,6 +99,28 @@ impl Case {
         }
         (e, edge)
     }
+    /// A renderer of this case's triangles (one Lambertian material, ρ = 0.3) for `lamps` lamps,
+    /// with the driver camera.
+    fn renderer(
+        &self,
+        ctx: &render_gpu::GpuContext,
+        cfg: RenderConfig,
+        profiles: &[photometry::IntensityDistribution],
+        lamps: usize,
+    ) -> Renderer {
+        let mut r = Renderer::new(
+            ctx,
+            cfg,
+            &self.triangles(),
+            &[GpuMaterial::lambert(0.3)],
+            profiles,
+            lamps,
+        )
+        .unwrap();
+        r.set_camera(driver_camera());
+        r
+    }
+
     /// The renderer's E against [`Case::cpu`] over the image's surface pixels away from shadow
     /// edges: (GPU, CPU) pairs where the CPU E ≥ 1 lx, and how many CPU-dark pixels (E = 0) are
     /// dark (< 0.01 lx) on the GPU too.
@@ -174,20 +196,11 @@ fn run(count: usize, variant: Variant, frames: usize) {
         variant,
         ..Default::default()
     };
-    let mut r = Renderer::new(
-        &ctx,
-        cfg,
-        &case.triangles(),
-        &[GpuMaterial::lambert(0.3)],
-        &profiles,
-        count,
-    )
-    .unwrap();
+    let mut r = case.renderer(&ctx, cfg, &profiles, count);
     assert_eq!(
         r.lamp_binding(),
         render_gpu::shaders::LampBinding::Uniform(count)
     );
-    r.set_camera(driver_camera());
     for frame in 0..frames {
         let lamps = lamp_row(count, frame);
         r.set_lamps(&lamps).unwrap();
@@ -354,17 +367,8 @@ fn lamps_beyond_the_uniform_limit_use_a_storage_buffer() {
         shadow_resolution: 16,
         ..Default::default()
     };
-    let mut r = Renderer::new(
-        &ctx,
-        cfg,
-        &case.triangles(),
-        &[GpuMaterial::lambert(0.3)],
-        &profiles,
-        count,
-    )
-    .unwrap();
+    let mut r = case.renderer(&ctx, cfg, &profiles, count);
     assert_eq!(r.lamp_binding(), render_gpu::shaders::LampBinding::Storage);
-    r.set_camera(driver_camera());
     let lamps = lamp_row(count, 0);
     r.set_lamps(&lamps).unwrap();
     let img = r.render_and_read().unwrap();
@@ -407,17 +411,7 @@ fn lamps_of_one_housing_share_a_shadow_map() {
             shadow_cluster_m: radius,
             ..Default::default()
         };
-        let mut r = Renderer::new(
-            &ctx,
-            cfg,
-            &case.triangles(),
-            &[GpuMaterial::lambert(0.3)],
-            &profiles,
-            lamps.len(),
-        )
-        .unwrap();
-        r.set_camera(driver_camera());
-        r
+        case.renderer(&ctx, cfg, &profiles, lamps.len())
     };
     // the frame's E against the independent per-lamp evaluation, away from shadow edges
     let check = |r: &mut Renderer, lamps: &[LampState], what: &str| {
