@@ -1562,11 +1562,7 @@ impl Renderer {
         self.shadow_maps_rendered = if self.cfg.shadows { clusters } else { 0 };
         self.lamp_group = group;
         let mut enc = self.device.create_command_encoder(&Default::default());
-        let layers: Vec<usize> = if self.cfg.shadows {
-            (0..clusters).collect()
-        } else {
-            Vec::new()
-        };
+        let layers = self.shadow_maps_rendered; // one shadow layer per cluster, 0 without shadows
         let tw = |begin: Option<u32>, end: Option<u32>| {
             self.timing.as_ref().and_then(|t| {
                 (begin.is_some() || end.is_some()).then_some(wgpu::RenderPassTimestampWrites {
@@ -1577,27 +1573,24 @@ impl Renderer {
             })
         };
         {
-            for (k, &i) in layers.iter().enumerate() {
+            for k in 0..layers {
                 let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
                     label: Some("shadow"),
                     color_attachments: &[],
                     depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                        view: &self.shadow_layer_views[i],
+                        view: &self.shadow_layer_views[k],
                         depth_ops: Some(wgpu::Operations {
                             load: wgpu::LoadOp::Clear(0.0),
                             store: wgpu::StoreOp::Store,
                         }),
                         stencil_ops: None,
                     }),
-                    timestamp_writes: tw(
-                        (k == 0).then_some(0),
-                        (k + 1 == layers.len()).then_some(1),
-                    ),
+                    timestamp_writes: tw((k == 0).then_some(0), (k + 1 == layers).then_some(1)),
                     occlusion_query_set: None,
                     multiview_mask: None,
                 });
                 pass.set_pipeline(&self.shadow_pipeline);
-                pass.set_bind_group(0, &self.shadow_bind, &[(i as u64 * SHADOW_STRIDE) as u32]);
+                pass.set_bind_group(0, &self.shadow_bind, &[(k as u64 * SHADOW_STRIDE) as u32]);
                 pass.set_vertex_buffer(0, self.vertex_buffer.slice(..));
                 pass.draw(0..self.vertex_count, 0..1);
             }
@@ -1707,7 +1700,7 @@ impl Renderer {
             pass.draw(0..3, 0..1);
         }
         if let Some(t) = &mut self.timing {
-            t.had_shadows = !layers.is_empty();
+            t.had_shadows = layers > 0;
             enc.resolve_query_set(&t.queries, 0..6, &t.resolve, 0);
             enc.copy_buffer_to_buffer(&t.resolve, 0, &t.readback, 0, 48);
         }
@@ -1745,6 +1738,12 @@ impl Renderer {
         let d: Vec<[u8; 4]> = bytemuck::pod_collect_to_vec(&d);
         let p: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&p);
         let n: Vec<[f32; 4]> = bytemuck::pod_collect_to_vec(&n);
+        // background texels keep stale normals (no clear): report the cleared value there
+        let n: Vec<[f32; 4]> = n
+            .iter()
+            .zip(&p)
+            .map(|(q, pq)| if pq[3] < 0.5 { [0.0; 4] } else { *q })
+            .collect();
         Ok(FrameImages {
             width: w,
             height: h,
@@ -1752,19 +1751,8 @@ impl Renderer {
             luminance: l,
             display_rgba8: d,
             position_m: p.iter().map(position_or_nan).collect(),
-            // background texels keep stale normals (no clear): report the cleared value there
-            normal: n
-                .iter()
-                .zip(&p)
-                .map(|(q, pq)| if pq[3] < 0.5 { [0.0; 4] } else { *q })
-                .map(|q| oct_decode(q[0], q[1]))
-                .collect(),
-            geometric_normal: n
-                .iter()
-                .zip(&p)
-                .map(|(q, pq)| if pq[3] < 0.5 { [0.0; 4] } else { *q })
-                .map(|q| oct_decode(q[2], q[3]))
-                .collect(),
+            normal: n.iter().map(|q| oct_decode(q[0], q[1])).collect(),
+            geometric_normal: n.iter().map(|q| oct_decode(q[2], q[3])).collect(),
         })
     }
 
