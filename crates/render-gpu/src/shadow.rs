@@ -9,7 +9,7 @@
 //! is read from it. For a member at offset `o` from the centroid, a shadow edge cast by an occluder
 //! at distance `a` onto a receiver at distance `b` from the lamp moves by at most
 //! `|o| · (b − a) / a` (similar triangles); with the 0.25 m default and an occluder 10 m ahead, a
-//! shadow edge 5 m behind it moves by ≤ 12 cm. Radius 0 gives one map per lamp position (exact).
+//! shadow edge 5 m behind it moves by ≤ 0.25 · 5 / 10 m ≈ 13 cm. Radius 0 gives one map per lamp position (exact).
 //! Away from shadow edges the result is the same as with per-lamp maps.
 //!
 //! Lamp-frame coordinates (x forward, y left, z up) map to tangent-plane coordinates
