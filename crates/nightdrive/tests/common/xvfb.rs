@@ -32,13 +32,38 @@ pub fn on_path(exe: &str) -> Option<PathBuf> {
         .find(|p| p.is_file())
 }
 
-/// A child process killed (by its own pid) when dropped.
+/// A child process ended (by its own pid) when dropped: SIGTERM first, so an X server removes
+/// its lock file and socket (after SIGKILL they stay, and every later run has a display number
+/// fewer), then SIGKILL after 2 s.
 pub struct Killed(pub Child);
 
 impl Drop for Killed {
     fn drop(&mut self) {
+        if let Ok(None) = self.0.try_wait() {
+            // SAFETY: kill(2) on our own child's pid; no memory is touched.
+            unsafe { libc::kill(self.0.id() as libc::pid_t, libc::SIGTERM) };
+            let t0 = Instant::now();
+            while t0.elapsed() < Duration::from_secs(2) {
+                if let Ok(Some(_)) = self.0.try_wait() {
+                    return;
+                }
+                std::thread::sleep(Duration::from_millis(20));
+            }
+        }
         let _ = self.0.kill();
         let _ = self.0.wait();
+    }
+}
+
+/// An X lock file left by a server that no longer runs (killed before it could clean up): its
+/// pid (the file's text) names no process.
+fn stale_lock(lock: &Path) -> bool {
+    let Ok(text) = std::fs::read_to_string(lock) else {
+        return false;
+    };
+    match text.trim().parse::<u32>() {
+        Ok(pid) => !Path::new(&format!("/proc/{pid}")).exists(),
+        Err(_) => false,
     }
 }
 
@@ -48,6 +73,10 @@ pub fn start_xvfb(exe: &Path, displays: Range<u32>) -> Option<(Killed, u32)> {
     for n in displays {
         let sock = PathBuf::from(format!("/tmp/.X11-unix/X{n}"));
         let lock = PathBuf::from(format!("/tmp/.X{n}-lock"));
+        if lock.exists() && stale_lock(&lock) {
+            let _ = std::fs::remove_file(&lock);
+            let _ = std::fs::remove_file(&sock);
+        }
         if sock.exists() || lock.exists() {
             continue;
         }
