@@ -115,9 +115,9 @@ pub enum TiltSpec {
     File(String),
 }
 
-/// The four tilt records (lamp-to-luminaire geometry, count, angles, multiplying factors).
-/// Kept, not applied: they scale the output by the luminaire's installed tilt, which the
-/// distribution (measured untilted) does not know.
+/// The four tilt records (lamp-to-luminaire geometry, count, angles, multiplying factors), as
+/// read: geometry 1…3, angles strictly increasing, factors ≥ 0. Phase 2 turns them into a
+/// [`crate::tilt::TiltTable`], which a scene applies at the luminaire's installed tilt.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct TiltData {
     /// 1 vertical lamp, 2 horizontal lamp that stays horizontal, 3 horizontal lamp that tilts.
@@ -307,8 +307,28 @@ fn read_tilt(r: &mut Reader<'_>, source: Option<PathBuf>) -> Result<TiltData, Ph
     let (mut angles, mut multipliers) = (Vec::new(), Vec::new());
     let mut pos = Vec::new();
     r.numbers(n, "tilt angles", &mut angles, &mut pos)?;
+    if let Some(k) = (1..n).find(|&k| !(angles[k] > angles[k - 1])) {
+        return Err(PhotometryError::invalid(
+            file,
+            pos[k],
+            format!(
+                "tilt angles in increasing order (value {} after {})",
+                k + 1,
+                angles[k - 1]
+            ),
+            angles[k].to_string(),
+        ));
+    }
     pos.clear();
     r.numbers(n, "tilt multiplying factors", &mut multipliers, &mut pos)?;
+    if let Some(k) = multipliers.iter().position(|m| *m < 0.0) {
+        return Err(PhotometryError::invalid(
+            file,
+            pos[k],
+            format!("tilt multiplying factor {} ≥ 0", k + 1),
+            multipliers[k].to_string(),
+        ));
+    }
     Ok(TiltData {
         lamp_to_luminaire_geometry: geometry,
         angles_deg: angles,
@@ -481,15 +501,6 @@ impl IesFile {
                 Some(data)
             }
         };
-        if let Some(t) = &tilt_data
-            && let Some(i) = t.multipliers.iter().position(|m| *m < 0.0)
-        {
-            warnings.push(Warning::general(format!(
-                "tilt multiplying factor {} is negative ({})",
-                i + 1,
-                t.multipliers[i]
-            )));
-        }
 
         // Record 1 and record 2.
         let mut header_pos = Vec::with_capacity(13);
@@ -1031,7 +1042,8 @@ fn write_wrapped(out: &mut String, values: impl Iterator<Item = f64>) {
 }
 
 /// Writes `dist` as IES LM-63-2019: absolute photometry (lumens −1), candela multiplier 1,
-/// ballast factor 1, file generation type 1.00001 ("undefined"), TILT=NONE, one lamp, zero
+/// ballast factor 1, file generation type 1.00001 ("undefined"), TILT=NONE (see
+/// [`write_lm63_2019_with_tilt`]), one lamp, zero
 /// luminous dimensions (point), metres, input watts 0. The grid is written as stored: Types A/B
 /// as their (full or partial) web, Type C as its expanded planes 0…360 (or the single rotational
 /// plane). `keywords` are written in order, multi-line values as `[MORE]` lines; the four
@@ -1039,6 +1051,16 @@ fn write_wrapped(out: &mut String, values: impl Iterator<Item = f64>) {
 /// value "unknown" when missing. Values are written with the shortest digits that parse back
 /// exactly.
 pub fn write_lm63_2019(dist: &IntensityDistribution, keywords: &[(String, String)]) -> String {
+    write_lm63_2019_with_tilt(dist, keywords, None)
+}
+
+/// [`write_lm63_2019`] with the tilt section of `tilt`: `TILT=INCLUDE` and its four records
+/// (geometry, count, angles, factors) when given, `TILT=NONE` otherwise.
+pub fn write_lm63_2019_with_tilt(
+    dist: &IntensityDistribution,
+    keywords: &[(String, String)],
+    tilt: Option<&crate::tilt::TiltTable>,
+) -> String {
     let nv = dist.vertical_deg.len();
     let nh = dist.horizontal_deg.len();
     let mut out = String::with_capacity(64 + dist.candela_cd.len() * 8);
@@ -1066,7 +1088,20 @@ pub fn write_lm63_2019(dist: &IntensityDistribution, keywords: &[(String, String
             let _ = writeln!(out, "[MORE] {}", more.trim_end_matches('\r'));
         }
     }
-    out.push_str("TILT=NONE\n");
+    match tilt {
+        None => out.push_str("TILT=NONE\n"),
+        Some(t) => {
+            use crate::tilt::LampToLuminaire as G;
+            let geometry = match t.geometry {
+                G::Vertical => 1,
+                G::HorizontalStays => 2,
+                G::HorizontalTilts => 3,
+            };
+            let _ = writeln!(out, "TILT=INCLUDE\n{geometry}\n{}", t.angles_deg().len());
+            write_wrapped(&mut out, t.angles_deg().iter().copied());
+            write_wrapped(&mut out, t.multipliers().iter().copied());
+        }
+    }
     let code = match dist.photometric_type {
         PhotometricType::C => 1,
         PhotometricType::B => 2,

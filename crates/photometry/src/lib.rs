@@ -8,6 +8,7 @@
 //!
 //! On the distribution: symmetry-aware bilinear sampling ([`sample`]), zonal flux ([`flux`]),
 //! resampling into GPU-ready candela maps ([`resample`]), and synthetic automotive lamps ([`synth`]).
+//! Tilt multiplying factors ([`tilt`]) come with the file and are applied by the scene.
 
 pub mod distribution;
 pub mod error;
@@ -21,7 +22,9 @@ mod load;
 pub mod resample;
 pub mod sample;
 pub mod synth;
+pub mod tilt;
 
 pub use distribution::{GridError, IntensityDistribution, PhotometricType, Symmetry};
 pub use error::{PhotometryError, Pos, SourcePos, Warning};
 pub use load::{FileFormat, LampFile, load_file, parse_bytes};
+pub use tilt::{LampToLuminaire, TiltTable};

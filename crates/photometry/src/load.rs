@@ -3,6 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::tilt::{LampToLuminaire, TiltTable};
 use crate::{IntensityDistribution, PhotometryError, Symmetry, Warning};
 
 /// Which format a file was read from.
@@ -45,6 +46,9 @@ pub struct LampFile {
     /// the named header lines under IES keyword names (see `LdtFile::keyword_pairs`).
     pub keywords: Vec<(String, String)>,
     pub distribution: IntensityDistribution,
+    /// Multiplying factors against the luminaire's installed tilt (IES `TILT=INCLUDE` or
+    /// `TILT=<file>`); None for `TILT=NONE`, EULUMDAT, and a tilt section with no angles.
+    pub tilt: Option<TiltTable>,
     pub warnings: Vec<Warning>,
 }
 
@@ -109,6 +113,25 @@ pub fn lamp_from_ies(
     if keywords.is_empty() && raw.label_lines.iter().any(|l| !l.trim().is_empty()) {
         keywords.push(("OTHER".to_string(), raw.label_lines.join("\n")));
     }
+    let tilt = match &raw.tilt_data {
+        Some(t) if !t.angles_deg.is_empty() => {
+            // The parse checked the geometry code, the order of the angles and the signs.
+            let geometry = LampToLuminaire::from_code(t.lamp_to_luminaire_geometry)
+                .unwrap_or(LampToLuminaire::Vertical);
+            let table = TiltTable::new(geometry, t.angles_deg.clone(), t.multipliers.clone())
+                .map_err(|e| PhotometryError::Unsupported {
+                    what: format!("{}: {e}", raw.file_name),
+                })?;
+            Some(table)
+        }
+        Some(_) => {
+            warnings.push(Warning::general(
+                "the tilt section lists no angles; no tilt factor is applied",
+            ));
+            None
+        }
+        None => None,
+    };
     Ok(LampFile {
         path: path.map(Path::to_path_buf),
         format: FileFormat::Ies,
@@ -126,6 +149,7 @@ pub fn lamp_from_ies(
         symmetry: norm.symmetry,
         keywords,
         distribution: norm.distribution,
+        tilt,
         warnings,
     })
 }
@@ -158,6 +182,7 @@ pub fn lamp_from_ldt(
         symmetry: norm.symmetry,
         keywords: raw.keyword_pairs(),
         distribution: norm.distribution,
+        tilt: None,
         warnings,
     })
 }

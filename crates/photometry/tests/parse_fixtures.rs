@@ -265,6 +265,17 @@ fn lm63_2002_annex_example_tilt_include() {
         plane(&lamp.distribution, 135.0),
         vec![100000.0, 35000.0, 16000.0, 8000.0, 3000.0]
     );
+    // The tilt table reaches the lamp file: the file's factors at its own angles, linear between
+    // them (0.95 at 15°, 0.94 at 30° → 0.945 at 22.5°), the end value past 180°.
+    let t = lamp.tilt.as_ref().expect("TILT=INCLUDE gives a tilt table");
+    assert_eq!(t.geometry, photometry::LampToLuminaire::Vertical);
+    assert_eq!(t.angles_deg(), tilt.angles_deg.as_slice());
+    assert_eq!(t.multiplier_at(0.0), 1.0);
+    assert_eq!(t.multiplier_at(90.0), 0.98);
+    assert!((t.multiplier_at(22.5) - 0.945).abs() < 1e-12);
+    assert_eq!(t.multiplier_at(200.0), 1.0);
+    // The candela values are the file's (factor 1 at tilt 0): the tilt is applied by the scene.
+    assert_eq!(lamp.distribution.candela_cd[0], 100000.0);
 }
 
 #[test]

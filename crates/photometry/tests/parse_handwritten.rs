@@ -173,6 +173,9 @@ fn tilt_file_is_resolved_relative_to_the_ies_file() {
     assert_eq!(t.lamp_to_luminaire_geometry, 3);
     assert_eq!(t.angles_deg, vec![0.0, 45.0, 90.0]);
     assert_eq!(t.multipliers, vec![1.0, 0.9, 0.8]);
+    let table = photometry::load_file(&path).unwrap().tilt.unwrap();
+    assert_eq!(table.geometry, photometry::LampToLuminaire::HorizontalTilts);
+    assert!((table.multiplier_at(22.5) - 0.95).abs() < 1e-12);
     // Missing tilt file: a clear error naming the IES file position and the resolved path.
     std::fs::remove_file(dir.path().join("sub/lamp.tlt")).unwrap();
     let e = photometry::load_file(&path).unwrap_err().to_string();
@@ -451,6 +454,28 @@ fn error_bad_tilt_geometry() {
         err(text),
         "t.ies:3:1: expected lamp-to-luminaire geometry 1, 2 or 3, found 7"
     );
+}
+
+#[test]
+fn error_tilt_angles_out_of_order_and_negative_factors() {
+    let text = "IESNA:LM-63-2002\nTILT=INCLUDE\n1\n3\n0 45 30\n1 1 1\n";
+    assert_eq!(
+        err(text),
+        "t.ies:5:6: expected tilt angles in increasing order (value 3 after 45), found 30"
+    );
+    let text = "IESNA:LM-63-2002\nTILT=INCLUDE\n1\n3\n0 45 90\n1 -0.5 1\n";
+    assert_eq!(
+        err(text),
+        "t.ies:6:3: expected tilt multiplying factor 2 ≥ 0, found -0.5"
+    );
+}
+
+#[test]
+fn tilt_none_has_no_tilt_table() {
+    let l = ok(&format!(
+        "{HEAD}1 -1 1 2 1 1 2 0 0 0\n1 1 10\n0 90\n0\n5 5\n"
+    ));
+    assert!(l.tilt.is_none());
 }
 
 #[test]
