@@ -155,7 +155,8 @@ pub struct PreparedScene {
 }
 
 /// `PointLamp` of a scene lamp: position from `world_from_lamp`, directions through
-/// `photometric_from_world` (includes the file's photometric-frame mapping), scale = dim when on.
+/// `photometric_from_world` (includes the file's photometric-frame mapping), scale =
+/// `intensity_scale()` (dim · tilt factor when on, 0 when off).
 pub fn point_lamp(l: &scene::LampInstance) -> PointLamp {
     let position = l.world_from_lamp.w_axis.truncate();
     let photometric_from_world = DMat3::from_mat4(l.photometric_from_world);
@@ -164,7 +165,7 @@ pub fn point_lamp(l: &scene::LampInstance) -> PointLamp {
         l.name.clone(),
         DAffine3::from_mat3_translation(world_from_photometric, position),
         l.distribution.clone(),
-        if l.on { l.dim } else { 0.0 },
+        l.intensity_scale(),
     );
     p.lamp_from_world = photometric_from_world;
     p
@@ -583,15 +584,10 @@ mod tests {
         }
     }
 
-    #[test]
-    fn every_pixel_matches_the_closed_form() {
-        let (sc, view) = plane_scene();
-        let ps = PreparedScene::new(&sc);
-        let f = ps.render(&view, &opts(false), None);
-        let lamps = [
-            (1000.0, DVec3::new(0.0, 0.0, 5.0)),
-            (300.0, DVec3::new(4.0, -2.0, 2.0)),
-        ];
+    /// Worst relative error of E and L = ρE/π (ρ = 0.5) over the top view of `plane_scene`
+    /// against the sum of `I · cos α / r²` over `lamps` (isotropic intensity cd, position m).
+    fn worst_against_closed_form(sc: &Scene, view: &View, lamps: &[(f64, DVec3)]) -> f64 {
+        let f = PreparedScene::new(sc).render(view, &opts(false), None);
         let mut worst = 0.0f64;
         for y in 0..90 {
             for x in 0..160 {
@@ -612,7 +608,44 @@ mod tests {
                 );
             }
         }
+        worst
+    }
+
+    #[test]
+    fn every_pixel_matches_the_closed_form() {
+        let (sc, view) = plane_scene();
+        let lamps = [
+            (1000.0, DVec3::new(0.0, 0.0, 5.0)),
+            (300.0, DVec3::new(4.0, -2.0, 2.0)),
+        ];
         // f32 storage of the images: ≈ 6e-8 relative.
+        let worst = worst_against_closed_form(&sc, &view, &lamps);
+        assert!(worst < 1e-6, "worst relative error {worst}");
+    }
+
+    #[test]
+    fn a_tilted_luminaire_is_scaled_by_its_tilt_factor() {
+        // Lamp a pitched 30° with factors 1 at 0°, 0.5 at 90°: f = 1 − 0.5 · 30/90. The
+        // isotropic distribution is the same in every direction, so only f changes E.
+        let (mut sc, view) = plane_scene();
+        let a = &mut sc.lamps[0];
+        a.aim = Euler::new(0.0, 30f64.to_radians(), 0.0);
+        a.parent_from_lamp = scene::transform::parent_from_child(a.position_m, a.aim);
+        a.tilt = Some(Arc::new(
+            photometry::TiltTable::new(
+                photometry::LampToLuminaire::Vertical,
+                vec![0.0, 90.0],
+                vec![1.0, 0.5],
+            )
+            .unwrap(),
+        ));
+        a.update_world(&DMat4::IDENTITY);
+        let f = 1.0 - 0.5 * 30.0 / 90.0;
+        let lamps = [
+            (1000.0 * f, DVec3::new(0.0, 0.0, 5.0)),
+            (300.0, DVec3::new(4.0, -2.0, 2.0)),
+        ];
+        let worst = worst_against_closed_form(&sc, &view, &lamps);
         assert!(worst < 1e-6, "worst relative error {worst}");
     }
 

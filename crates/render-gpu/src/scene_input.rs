@@ -69,7 +69,7 @@ pub fn lamp_state(l: &scene::LampInstance, profile: usize) -> LampState {
         world_from_lamp: DAffine3::from_mat4(world_from_photometric),
         profile,
         rgb: l.rgb,
-        scale: if l.on { l.dim } else { 0.0 },
+        scale: l.intensity_scale(),
         vehicle: l.vehicle.map(|v| v as u32),
     }
 }

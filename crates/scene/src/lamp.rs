@@ -11,13 +11,15 @@
 //! - world: `world_from_lamp = world_from_vehicle · vehicle_from_lamp`.
 //!
 //! A renderer samples a world direction `d` (from the lamp toward the point) as
-//! `I = scale · distribution(photometric_from_world · d)`, `scale = dim` when on, 0 when off.
+//! `I = scale · distribution(photometric_from_world · d)`, `scale = dim · f_tilt` when on, 0 when
+//! off. `f_tilt` is the file's TILT multiplying factor at the luminaire's installed tilt (the
+//! angle of the lamp frame's up axis from the world's up, `photometry::tilt`), 1 without tilt data.
 
 use std::path::PathBuf;
 use std::sync::Arc;
 
 use glam::{DMat3, DMat4, DVec3};
-use photometry::IntensityDistribution;
+use photometry::{IntensityDistribution, TiltTable};
 use serde::{Deserialize, Serialize};
 
 use crate::transform::{Euler, hv_deg_from_dir, rotation_from_euler};
@@ -110,6 +112,11 @@ pub struct LampInstance {
     pub file: PathBuf,
     /// Canonical intensity distribution (absolute cd, the file's own photometric frame).
     pub distribution: Arc<IntensityDistribution>,
+    /// The file's TILT multiplying factors (None: `TILT=NONE`, EULUMDAT, synthetic lamps).
+    pub tilt: Option<Arc<TiltTable>>,
+    /// `f_tilt`: the tilt table at the installed tilt, 1 without one; set by
+    /// [`Self::update_world`] with the world pose.
+    pub tilt_factor: f64,
     /// Luminous flux of the distribution (lm), as integrated by `photometry` (None if unknown).
     pub flux_lm: Option<f64>,
     /// Photometric centre in the parent frame (vehicle, or world for a luminaire), m.
@@ -156,6 +163,8 @@ impl LampInstance {
             file: PathBuf::new(),
             flux_lm: Some(distribution.flux_lm()),
             distribution,
+            tilt: None,
+            tilt_factor: 1.0,
             position_m,
             aim,
             frame,
@@ -180,10 +189,23 @@ impl LampInstance {
         self.intensity_scale() * self.distribution.intensity_cd(d)
     }
 
-    /// Recomputes `world_from_lamp` and `photometric_from_world` from `world_from_parent`.
+    /// Recomputes `world_from_lamp`, `photometric_from_world` and the tilt factor from
+    /// `world_from_parent`.
     pub fn update_world(&mut self, world_from_parent: &DMat4) {
         self.world_from_lamp = *world_from_parent * self.parent_from_lamp;
         self.photometric_from_world = (self.world_from_lamp * self.lamp_from_photometric).inverse();
+        self.tilt_factor = self
+            .tilt
+            .as_ref()
+            .map_or(1.0, |t| t.multiplier_at(self.tilt_deg()));
+    }
+
+    /// Installed tilt (degrees, 0…180), the argument of the tilt table: the angle of the lamp
+    /// frame's up axis (+z) in the world from the world's up. The lamp frame, not the
+    /// photometric one: `lamp_from_photometric` fixes a file's convention and is never an aim,
+    /// so the lamp frame is how the luminaire stood when it was measured.
+    pub fn tilt_deg(&self) -> f64 {
+        photometry::tilt::tilt_deg_from_up(self.world_from_lamp.transform_vector3(DVec3::Z))
     }
 
     /// Photometric centre in world coordinates (m).
@@ -196,9 +218,13 @@ impl LampInstance {
         self.world_from_lamp.x_axis.truncate().normalize()
     }
 
-    /// Factor on the file's intensity: `dim` when on, 0 when off.
+    /// Factor on the file's intensity: `dim · f_tilt` when on, 0 when off.
     pub fn intensity_scale(&self) -> f64 {
-        if self.on { self.dim } else { 0.0 }
+        if self.on {
+            self.dim * self.tilt_factor
+        } else {
+            0.0
+        }
     }
 
     /// A world direction (lamp → point) expressed in the lamp frame (not normalised).

@@ -136,12 +136,19 @@ pub const DEFAULT_IMAGE: [u32; 2] = [1280, 720];
 /// Default vertical field of view (deg).
 pub const DEFAULT_VFOV_DEG: f64 = 40.0;
 
+/// A photometry file as the scene keeps it: shared by every lamp that names the file.
+#[derive(Clone)]
+struct LoadedLamp {
+    distribution: Arc<IntensityDistribution>,
+    tilt: Option<Arc<photometry::TiltTable>>,
+}
+
 struct Builder {
     sources: Vec<Source>,
     scene: Scene,
     material_ids: HashMap<String, MaterialId>,
     material_defs: HashMap<String, (usize, usize)>,
-    lamp_cache: HashMap<PathBuf, Arc<IntensityDistribution>>,
+    lamp_cache: HashMap<PathBuf, LoadedLamp>,
 }
 
 type R<T> = Result<T, SceneError>;
@@ -967,11 +974,7 @@ impl Builder {
             .collect())
     }
 
-    fn distribution(
-        &mut self,
-        si: usize,
-        file: &Spanned<String>,
-    ) -> R<(PathBuf, Arc<IntensityDistribution>)> {
+    fn distribution(&mut self, si: usize, file: &Spanned<String>) -> R<(PathBuf, LoadedLamp)> {
         let path = self.path_of(si, file.get_ref());
         if let Some(d) = self.lamp_cache.get(&path) {
             return Ok((path, d.clone()));
@@ -985,7 +988,10 @@ impl Builder {
         for w in &lf.warnings {
             self.warn(at.clone(), format!("{}: {w:?}", path.display()));
         }
-        let d = Arc::new(lf.distribution);
+        let d = LoadedLamp {
+            distribution: Arc::new(lf.distribution),
+            tilt: lf.tilt.map(Arc::new),
+        };
         self.lamp_cache.insert(path.clone(), d.clone());
         self.scene.files.push(path.clone());
         Ok((path, d))
@@ -1103,7 +1109,7 @@ impl Builder {
             if self.scene.lamps.iter().any(|l| l.name == full) {
                 return self.invalid(si, at, &key, format!("lamp `{full}` is defined twice"));
             }
-            let (path, dist) = self.distribution(si, &file)?;
+            let (path, loaded) = self.distribution(si, &file)?;
             let parent_from_lamp = parent_from_child(pos, aim);
             let lamp_from_photometric = DMat4::from_mat3(frame.lamp_from_photometric());
             let world_from_parent = vehicle.map_or(DMat4::IDENTITY, |v| {
@@ -1114,8 +1120,10 @@ impl Builder {
                 group: group.clone(),
                 vehicle,
                 file: path,
-                flux_lm: Some(dist.flux_lm()),
-                distribution: dist,
+                flux_lm: Some(loaded.distribution.flux_lm()),
+                distribution: loaded.distribution,
+                tilt: loaded.tilt,
+                tilt_factor: 1.0,
                 position_m: pos,
                 aim,
                 frame,

@@ -5,7 +5,7 @@
 //!
 //! Intensity comes from `photometry`'s bilinear sampler (`IntensityDistribution::intensity_cd`).
 //! `E = I(d_lamp) · cos α / r²` (inverse-square law with the cosine of incidence on a surface of
-//! normal `n`); no occlusion, no inter-reflection.
+//! normal `n`); no occlusion, no inter-reflection, no TILT factors (the scene renderers apply them).
 
 use std::sync::{Arc, Mutex};
 
