@@ -52,10 +52,12 @@ fn info_json_has_the_contract_keys_and_file_values() {
         "symmetry",
         "max_candela",
         "flux_lm",
+        "tilt",
         "warnings",
     ] {
         assert!(v.get(key).is_some(), "missing key {key}: {v:#}");
     }
+    assert!(v["tilt"].is_null(), "TILT=NONE: {}", v["tilt"]);
     assert_eq!(v["format"], "ies");
     assert_eq!(v["version"], "LM-63-1995");
     assert_eq!(v["photometric_type"], "C");
@@ -102,6 +104,50 @@ fn sample_json_matches_the_isotropic_fixture_everywhere() {
     }
     assert_eq!(rows[1]["a"], 37.5);
     assert_eq!(rows[1]["b"], 45.0);
+}
+
+#[test]
+fn lux_applies_the_tilt_factor_of_a_tilt_include_file() {
+    // The LM-63-2002 annex example (TILT=INCLUDE, factors 1, 0.95, 0.94, 0.90 at 0, 15, 30, 45°).
+    // Hung straight down it reads the file; pitched 22.5° the same point in the lamp frame gets
+    // 0.945 (halfway between 0.95 and 0.94). The point is placed so that its lamp-frame direction
+    // is the same in both runs: 10 m along the lamp's own −z (nadir, I = 100000 cd), surface
+    // facing the lamp, so E = f · 100000 / 100.
+    let f = fixture("sammorrell-lidrs__iesna2002_example_typec.ies");
+    let file = f.to_str().unwrap();
+    let run = |pitch_deg: f64| {
+        let p = pitch_deg.to_radians();
+        // Lamp −z after Ry(pitch): (−sin p, 0, −cos p).
+        let (x, z) = (-10.0 * p.sin(), -10.0 * p.cos());
+        json(&[
+            "lux",
+            file,
+            "--lamp-pos",
+            "0,0,0",
+            "--lamp-rot",
+            &format!("0,{pitch_deg},0"),
+            "--at",
+            &format!("{x},0,{z}"),
+            "--normal",
+            &format!("{},0,{}", -x / 10.0, -z / 10.0),
+            "--json",
+        ])
+    };
+    let info = json(&["info", file, "--json"]);
+    assert_eq!(info["tilt"]["geometry"], "Vertical");
+    assert_eq!(info["tilt"]["multipliers"][3], 0.9);
+    for (pitch_deg, factor) in [(0.0, 1.0), (22.5, 0.945)] {
+        let v = run(pitch_deg);
+        let (e, f) = (
+            v["lux"].as_f64().unwrap(),
+            v["tilt_factor"].as_f64().unwrap(),
+        );
+        assert!((f - factor).abs() < 1e-12, "tilt {pitch_deg}°: factor {f}");
+        assert!(
+            (e - factor * 1000.0).abs() < 1e-6,
+            "tilt {pitch_deg}°: E {e}"
+        );
+    }
 }
 
 #[test]
@@ -183,6 +229,30 @@ fn lux_matches_inverse_square_cosine_law_by_hand() {
         .as_f64()
         .unwrap();
     assert_eq!(e, 0.0);
+}
+
+#[test]
+fn convert_keeps_tilt_factors_in_ies_and_warns_for_eulumdat() {
+    let dir = tempfile::tempdir().unwrap();
+    let src = fixture("sammorrell-lidrs__iesna2002_example_typec.ies");
+    let ies = dir.path().join("t.ies");
+    let (code, _, err) = nightdrive(&["convert", src.to_str().unwrap(), ies.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let (a, b) = (
+        json(&["info", src.to_str().unwrap(), "--json"]),
+        json(&["info", ies.to_str().unwrap(), "--json"]),
+    );
+    assert!(a["tilt"].is_object());
+    assert_eq!(a["tilt"], b["tilt"]);
+    assert!(
+        std::fs::read_to_string(&ies)
+            .unwrap()
+            .contains("TILT=INCLUDE\n1\n13\n")
+    );
+    let ldt = dir.path().join("t.ldt");
+    let (code, _, err) = nightdrive(&["convert", src.to_str().unwrap(), ldt.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("EULUMDAT has no tilt section"), "{err}");
 }
 
 #[test]

@@ -3,7 +3,9 @@
 //! The output format comes from OUT's extension (`.ies` → LM-63-2019 absolute photometry,
 //! `.ldt` → EULUMDAT, Type C only); the input format from its extension or content. The output
 //! is parsed back before it is written and must reproduce the input's normalised candela values
-//! exactly; it is written atomically and never over the input file.
+//! (and, for IES, its TILT factors, written as `TILT=INCLUDE`) exactly; it is written atomically
+//! and never over the input file. EULUMDAT has no tilt section: converting a file with TILT
+//! factors to `.ldt` warns that they are dropped.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -43,8 +45,17 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .with_context(|| format!("cannot read {}", args.input.display()))?;
     let dist = &lamp.distribution;
     let text = match ext.as_str() {
-        "ies" => photometry::ies::write_lm63_2019(dist, &lamp.keywords),
+        "ies" => {
+            photometry::ies::write_lm63_2019_with_tilt(dist, &lamp.keywords, lamp.tilt.as_ref())
+        }
         "ldt" => {
+            if lamp.tilt.is_some() {
+                eprintln!(
+                    "warning: {} has TILT factors; EULUMDAT has no tilt section, so {} will not carry them",
+                    args.input.display(),
+                    args.output.display()
+                );
+            }
             let header = photometry::ldt::LdtHeader::from_keywords(&lamp.keywords);
             photometry::ldt::write_eulumdat(dist, &header)
                 .with_context(|| format!("cannot write {}", args.output.display()))?
@@ -63,6 +74,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         || back.distribution.candela_cd != dist.candela_cd
     {
         bail!("internal error: the converted file does not reproduce the input's values");
+    }
+    if ext == "ies" && back.tilt != lamp.tilt {
+        bail!("internal error: the converted file does not reproduce the input's tilt factors");
     }
     write_atomic(&args.output, text.as_bytes())?;
     eprintln!(

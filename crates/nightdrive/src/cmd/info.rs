@@ -5,7 +5,9 @@
 //! photometry), `candela_multiplier`, `ballast_factor`, `vertical_angle_count`,
 //! `horizontal_angle_count` (as written in the file, before symmetry expansion), `symmetry`,
 //! `max_candela` (cd, all multipliers applied), `flux_lm` (lm, exact integral of the sampled
-//! distribution over its measured range), `warnings` (list of strings). Also `file`.
+//! distribution over its measured range), `tilt` (null, or `{geometry, angles_deg,
+//! multipliers}` from a TILT section: factors a scene applies at the installed tilt, not
+//! included in `max_candela` or `flux_lm`), `warnings` (list of strings). Also `file`.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -42,6 +44,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             "symmetry": lamp.symmetry.name(),
             "max_candela": dist.max_candela(),
             "flux_lm": flux_lm,
+            "tilt": lamp.tilt,
             "warnings": warnings,
         });
         println!("{}", serde_json::to_string_pretty(&v)?);
@@ -94,6 +97,24 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         ),
         ("max candela", format!("{:.1} cd", dist.max_candela())),
         ("flux", format!("{flux_lm:.1} lm")),
+        (
+            "tilt",
+            match &lamp.tilt {
+                None => "none".into(),
+                Some(t) => {
+                    let m = t.multipliers();
+                    let (lo, hi) = m
+                        .iter()
+                        .fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
+                    format!(
+                        "{}; {} factors {lo}…{hi} over tilt {} (a scene applies them at the installed tilt)",
+                        t.geometry.describe(),
+                        m.len(),
+                        range(t.angles_deg())
+                    )
+                }
+            },
+        ),
         ("warnings", warnings.len().to_string()),
     ];
     let width = rows

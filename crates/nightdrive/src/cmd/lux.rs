@@ -1,8 +1,10 @@
 //! `nightdrive lux`: the virtual lux meter — illuminance at a point on a surface from one lamp,
 //! no occlusion.
 //!
-//! `E = I(d) · cos α / r²` (lx), `v = point − lamp`, `r = |v|`, `d = lamp_from_world · v`,
-//! `cos α = n̂ · (−v̂)`, and 0 where the surface faces away (cos α ≤ 0).
+//! `E = f_tilt · I(d) · cos α / r²` (lx), `v = point − lamp`, `r = |v|`, `d = lamp_from_world · v`,
+//! `cos α = n̂ · (−v̂)`, and 0 where the surface faces away (cos α ≤ 0). `f_tilt` is the file's
+//! TILT factor at the lamp's tilt (its up axis from the world's +z, `photometry::tilt`), 1 for a
+//! file without tilt data.
 //!
 //! The lamp frame is placed directly in world coordinates (metres, degrees):
 //! `world_from_lamp = T(pos) · Rz(yaw) · Ry(pitch) · Rx(roll)`, right-handed rotations about the
@@ -11,7 +13,8 @@
 //! DOWN (a right-handed rotation about +y takes +x toward −z), positive roll puts the right side
 //! down (+y, the left side, goes up). Tests below pin each sign.
 //!
-//! Forms: `--at X,Y,Z --normal NX,NY,NZ [--json]` for one point (JSON `{ "lux": … }`), or
+//! Forms: `--at X,Y,Z --normal NX,NY,NZ [--json]` for one point (JSON `{ "lux": …,
+//! "tilt_factor": … }`), or
 //! `--points FILE.csv [-o OUT.csv]` for many: a header naming at least the columns x,y,z,nx,ny,nz
 //! (any order, other columns kept), one point per line; the output repeats every input column and
 //! appends `lux`, to OUT.csv (written atomically) or stdout.
@@ -119,6 +122,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let lamp = photometry::load_file(&args.file)
         .with_context(|| format!("cannot read {}", args.file.display()))?;
     let sampler = lamp.distribution.sampler();
+    let tilt_factor = lamp.tilt.as_ref().map_or(1.0, |t| {
+        t.multiplier_at(photometry::tilt::tilt_deg_from_up(xf.matrix3 * DVec3::Z))
+    });
     match table {
         None => {
             let (Some(at), Some(normal)) = (&args.at, &args.normal) else {
@@ -126,9 +132,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             };
             let p = DVec3::from_array(parse_floats::<3>(at, "--at")?);
             let n = DVec3::from_array(parse_floats::<3>(normal, "--normal")?);
-            let e = lux_at(&sampler, &xf, p, n, "--at/--normal")?;
+            let e = tilt_factor * lux_at(&sampler, &xf, p, n, "--at/--normal")?;
             if args.json {
-                println!("{}", serde_json::json!({ "lux": e }));
+                println!(
+                    "{}",
+                    serde_json::json!({ "lux": e, "tilt_factor": tilt_factor })
+                );
             } else {
                 println!("{e} lx");
             }
@@ -138,7 +147,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             out.push_str(&table.header.join(","));
             out.push_str(",lux\n");
             for row in &table.rows {
-                let e = lux_at(&sampler, &xf, row.point, row.normal, &row.where_)?;
+                let e = tilt_factor * lux_at(&sampler, &xf, row.point, row.normal, &row.where_)?;
                 out.push_str(&row.raw);
                 out.push_str(&format!(",{e}\n"));
             }

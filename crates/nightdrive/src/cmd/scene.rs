@@ -68,6 +68,9 @@ fn check(file: PathBuf, json: bool) -> anyhow::Result<ExitCode> {
                 "file": l.file.display().to_string(),
                 "on": l.on,
                 "dim": l.dim,
+                // The file's TILT factor at the installed tilt (null without tilt data).
+                "tilt_deg": l.tilt.as_ref().map(|_| round(l.tilt_deg(), 4)),
+                "tilt_factor": l.tilt.as_ref().map(|_| round(l.tilt_factor, 6)),
                 "flux_lm": l.flux_lm.map(|f| round(f, 2)),
                 "max_cd": round(l.distribution.max_candela(), 2),
                 "position_m": r3(l.world_position_m()),
@@ -247,6 +250,18 @@ fn check(file: PathBuf, json: bool) -> anyhow::Result<ExitCode> {
             scene::lamp::describe_color(&l.color),
             l.file.display()
         );
+        if let Some(t) = &l.tilt {
+            println!(
+                "  {:26} TILT: installed tilt {:.3}° → factor {:.4} ({}, {} angles {}…{}°)",
+                "",
+                l.tilt_deg(),
+                l.tilt_factor,
+                t.geometry.describe(),
+                t.angles_deg().len(),
+                t.angles_deg()[0],
+                t.angles_deg()[t.angles_deg().len() - 1]
+            );
+        }
     }
     println!("\nmaterials:");
     for m in &s.materials {
