@@ -295,11 +295,16 @@ impl PreparedScene {
         let p = hit.point;
         let ambient_l =
             mat.diffuse_reflectance * self.ambient_illuminance_lx / std::f64::consts::PI;
-        let emitted = mat.emitted_luminance_cd_m2(&ShadingGeometry {
-            normal: n,
-            to_light: n,
-            to_eye,
-        });
+        // A lamp lens follows its lamp (dark when off); a missing lamp counts as off.
+        let emission_scale = mat
+            .emission_lamp
+            .map_or(1.0, |k| self.lamps.get(k).map_or(0.0, |l| l.scale));
+        let emitted = emission_scale
+            * mat.emitted_luminance_cd_m2(&ShadingGeometry {
+                normal: n,
+                to_light: n,
+                to_eye,
+            });
         let mut l_sum = emitted + ambient_l;
         let mut e_sum = 0.0;
         let mut c = [0.0f64; 3];

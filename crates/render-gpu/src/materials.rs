@@ -2,8 +2,11 @@
 
 use bytemuck::{Pod, Zeroable};
 
-/// `p0 = (ρ_d, F0, a, R_L)`, `p1 = (R_A, α_ref, α_w, cos β_ref)`, `p2 = (m, emitted L, 0, 0)`,
-/// `tint = (rgb, 0)`, `emission = (rgb, 0)`; units as in `scene::material`.
+/// `p0 = (ρ_d, F0, a, R_L)`, `p1 = (R_A, α_ref, α_w, cos β_ref)`, `p2 = (m, emitted L, lens lamp,
+/// 0)`, `tint = (rgb, 0)`, `emission = (rgb, 0)`; units as in `scene::material`. `lens lamp` is
+/// the lamp index + 1 of a lamp lens (`scene::Material::emission_lamp`, 0 for none): the renderer
+/// reads it once and rewrites `emitted L` each frame as the base luminance × the lamp's scale; the
+/// shader does not read it.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
 pub struct GpuMaterial {
@@ -28,6 +31,14 @@ impl GpuMaterial {
 }
 
 impl GpuMaterial {
+    /// The lamp a lens material follows (`p2.z − 1`), None for other materials.
+    pub fn lens_lamp(&self) -> Option<usize> {
+        (self.p2[2] >= 1.0).then(|| self.p2[2] as usize - 1)
+    }
+
+    /// Byte offset of `emitted L` (`p2.y`) in one record.
+    pub const EMITTED_OFFSET: u64 = 36;
+
     /// The GPU record of a scene material (all parameters carried; the shader evaluates the same
     /// formula as `scene::Material::luminance_cd_m2`).
     pub fn from_scene(m: &scene::Material) -> Self {
@@ -48,7 +59,7 @@ impl GpuMaterial {
             p2: [
                 f(m.retro_entrance_exponent),
                 f(m.emitted_luminance_cd_m2),
-                0.0,
+                m.emission_lamp.map_or(0.0, |k| (k + 1) as f32),
                 0.0,
             ],
             tint: [f(m.tint_rgb[0]), f(m.tint_rgb[1]), f(m.tint_rgb[2]), 0.0],

@@ -370,6 +370,17 @@ pub struct Renderer {
     environment: scene::Environment,
     camera: Option<Camera>,
     lamps: Vec<LampState>,
+    material_buffer: wgpu::Buffer,
+    /// Lamp-lens materials, whose emitted luminance follows their lamp's scale (upload).
+    lens_emission: Vec<LensEmission>,
+}
+
+/// A lamp-lens material (`GpuMaterial::lens_lamp`): its emitted luminance each frame is
+/// `luminance_cd_m2 × scale` of lamp `lamp` (0 when the lamp is off or not given).
+struct LensEmission {
+    material: usize,
+    lamp: usize,
+    luminance_cd_m2: f32,
 }
 
 /// Pipeline constants fixed when the renderer is built (lighting.wgsl / materials.wgsl overrides).
@@ -736,8 +747,19 @@ impl Renderer {
         let material_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("materials"),
             contents: bytemuck::cast_slice(&mats),
-            usage: wgpu::BufferUsages::STORAGE,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
         });
+        let lens_emission: Vec<LensEmission> = mats
+            .iter()
+            .enumerate()
+            .filter_map(|(material, m)| {
+                m.lens_lamp().map(|lamp| LensEmission {
+                    material,
+                    lamp,
+                    luminance_cd_m2: m.p2[1],
+                })
+            })
+            .collect();
 
         // ---- uniforms ----
         let camera_buffer = device.create_buffer(&wgpu::BufferDescriptor {
@@ -1290,6 +1312,8 @@ impl Renderer {
             },
             camera: None,
             lamps: Vec::new(),
+            material_buffer,
+            lens_emission,
         })
     }
 
@@ -1540,6 +1564,14 @@ impl Renderer {
             let vehicle = self.lamps[c.members[0]].vehicle;
             shadow_views[at + 64..at + 68]
                 .copy_from_slice(&vehicle.unwrap_or(u32::MAX).to_ne_bytes());
+        }
+        for lens in &self.lens_emission {
+            let scale = self.lamps.get(lens.lamp).map_or(0.0, |l| l.scale) as f32;
+            self.queue.write_buffer(
+                &self.material_buffer,
+                (lens.material * size_of::<GpuMaterial>()) as u64 + GpuMaterial::EMITTED_OFFSET,
+                bytemuck::bytes_of(&(lens.luminance_cd_m2 * scale)),
+            );
         }
         let frame = FrameU {
             info: [self.cfg.width, self.cfg.height, lamp_data.len() as u32, 0],

@@ -878,21 +878,24 @@ impl Builder {
                 local.push(box_body(&format!("{name}/body"), mat, front, size));
             }
         }
-        // Lamp lenses as luminous areas, 1 cm behind each photometric centre, facing the lamp's axis.
+        // Lamp lenses as luminous areas, 1 cm behind each photometric centre, facing the lamp's
+        // axis: one mesh per lamp, with a copy of `lamp-lens` bound to that lamp (dark when off).
         let lens = self.preset("lamp-lens")?;
-        let mut lm = Mesh::new(format!("{name}/lamp-lenses"), lens);
         for &l in &lamp_ids {
             let lamp = &self.scene.lamps[l];
             let f = lamp.parent_from_lamp * DMat4::from_translation(DVec3::new(-0.01, 0.0, 0.0));
             let p = |y: f64, z: f64| f.transform_point3(DVec3::new(0.0, y, z));
+            let mut m = self.scene.materials[lens].clone();
+            m.name = format!("lamp-lens/{}", lamp.name);
+            m.emission_lamp = Some(l);
+            let mut lm = Mesh::new(format!("{}/lamp-lens", lamp.name), 0);
             lm.push_quad(
                 p(-0.08, -0.04),
                 p(0.08, -0.04),
                 p(0.08, 0.04),
                 p(-0.08, 0.04),
             );
-        }
-        if !lm.indices.is_empty() {
+            lm.material = self.push_material(m);
             local.push(lm);
         }
         let mut body_meshes = Vec::new();

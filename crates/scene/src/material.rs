@@ -33,8 +33,9 @@
 //!   intensity per unit area `I/A = R_A · E⊥` (CIE e-ILV 17-24-103). Luminance is intensity per
 //!   PROJECTED area: `L = I / (A cos_v) = R_A · E⊥ / cos_v`. `cos_v` is clamped at
 //!   [`RETRO_COS_VIEW_MIN`] so an edge-on sign stays finite.
-//! - Emissive: [`Material::emitted_luminance_cd_m2`], independent of any lamp (luminous areas such
-//!   as another car's lamp lenses); the renderer adds it once, not per lamp.
+//! - Emissive: [`Material::emitted_luminance_cd_m2`], not lit by the lamps (luminous areas such
+//!   as another car's lamp lenses); the renderer adds it once, not per lamp. A lens material
+//!   names its lamp ([`Material::emission_lamp`]) and follows that lamp's on/off and dimming.
 //!
 //! Colour: the luminance above is photopic (Y). `tint_rgb` is a working-space RGB factor whose
 //! luminance (Rec. 709 / sRGB weights 0.2126, 0.7152, 0.0722) is 1, so it changes colour but not
@@ -100,6 +101,11 @@ pub struct Material {
     pub retro_entrance_exponent: f64,
     /// Luminance emitted by the surface itself, cd/m² (toward every direction on its front side).
     pub emitted_luminance_cd_m2: f64,
+    /// A lamp lens: the emitted luminance is multiplied by this lamp's
+    /// [`crate::LampInstance::intensity_scale`] (dim · tilt factor when on, 0 when off), so the
+    /// lens of a lamp that is off is dark. None: the emission is constant.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub emission_lamp: Option<crate::LampId>,
     /// Colour factor of reflected light, luminance-normalised (module doc).
     pub tint_rgb: [f64; 3],
     /// Colour of the emitted light, luminance-normalised.
@@ -165,6 +171,7 @@ impl Material {
             retro_entrance_ref_rad: 0.0,
             retro_entrance_exponent: 0.0,
             emitted_luminance_cd_m2: 0.0,
+            emission_lamp: None,
             tint_rgb: [1.0; 3],
             emission_rgb: [1.0; 3],
         }

@@ -451,7 +451,7 @@ fn no_drivers_eye_is_inside_a_body() {
             for m in &s.meshes {
                 let (lo, hi) = m.bounds_m().unwrap();
                 // Boxes only (bodies are boxes): inside the bounds of a closed body mesh?
-                if m.vehicle.is_some() && !m.name.ends_with("lamp-lenses") {
+                if m.vehicle.is_some() && !m.name.ends_with("/lamp-lens") {
                     // A mesh made of several boxes: test each 24-vertex box separately.
                     for b in m.positions_m.chunks(24) {
                         let lo = b.iter().fold(DVec3::splat(f64::INFINITY), |a, p| a.min(*p));

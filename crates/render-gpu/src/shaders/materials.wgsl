@@ -8,7 +8,8 @@
 // tested against `scene::Material::luminance_cd_m2` on sample inputs (tests/material_port.rs).
 //
 // GPU layout (`materials.rs`): p0 = (ρ_d, F0, a, R_L), p1 = (R_A, α_ref, α_w, cos β_ref),
-// p2 = (m, emitted L, 0, 0), tint = (rgb, 0), emission = (rgb, 0).
+// p2 = (m, emitted L, lens lamp (not read here), 0), tint = (rgb, 0), emission = (rgb, 0).
+// A lens's emitted L is rewritten per frame with its lamp's scale (renderer.rs `LensEmission`).
 
 const RETRO_COS_VIEW_MIN: f32 = 0.01;
 
