@@ -885,17 +885,18 @@ impl Builder {
             let lamp = &self.scene.lamps[l];
             let f = lamp.parent_from_lamp * DMat4::from_translation(DVec3::new(-0.01, 0.0, 0.0));
             let p = |y: f64, z: f64| f.transform_point3(DVec3::new(0.0, y, z));
-            let mut m = self.scene.materials[lens].clone();
-            m.name = format!("lamp-lens/{}", lamp.name);
-            m.emission_lamp = Some(l);
-            let mut lm = Mesh::new(format!("{}/lamp-lens", lamp.name), 0);
-            lm.push_quad(
+            let quad = [
                 p(-0.08, -0.04),
                 p(0.08, -0.04),
                 p(0.08, 0.04),
                 p(-0.08, 0.04),
-            );
-            lm.material = self.push_material(m);
+            ];
+            let mesh_name = format!("{}/lamp-lens", lamp.name);
+            let mut m = self.scene.materials[lens].clone();
+            m.name = format!("lamp-lens/{}", lamp.name);
+            m.emission_lamp = Some(l);
+            let mut lm = Mesh::new(mesh_name, self.push_material(m));
+            lm.push_quad(quad[0], quad[1], quad[2], quad[3]);
             local.push(lm);
         }
         let mut body_meshes = Vec::new();
