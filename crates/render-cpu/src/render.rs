@@ -154,6 +154,15 @@ pub struct PreparedScene {
     pub ambient_illuminance_lx: f64,
 }
 
+/// Where the eye is, for the luminance of lamp lenses (`scene::LampLens`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Eye {
+    /// A perspective camera's eye (world, m).
+    Point(DVec3),
+    /// Orthographic: the unit direction toward the eye (world).
+    Direction(DVec3),
+}
+
 /// `PointLamp` of a scene lamp: position from `world_from_lamp`, directions through
 /// `photometric_from_world` (includes the file's photometric-frame mapping), scale =
 /// `intensity_scale()` (dim · tilt factor when on, 0 when off).
@@ -259,17 +268,19 @@ impl PreparedScene {
         shadows: bool,
         per_lamp: Option<&mut LampSlots<'_>>,
     ) -> Sample {
-        self.shade_from(origin, dir, shadows, None, per_lamp)
+        self.shade_from(origin, dir, shadows, None, Eye::Point(origin), per_lamp)
     }
 
     /// [`Self::shade`] for a camera riding inside `hidden_vehicle`: that vehicle's triangles are
     /// invisible to the primary ray (they still cast shadows of other lamps).
+    /// `eye` is where lamp lenses are seen from (`scene::LampLens`).
     pub fn shade_from(
         &self,
         origin: DVec3,
         dir: DVec3,
         shadows: bool,
         hidden_vehicle: Option<u32>,
+        eye: Eye,
         mut per_lamp: Option<&mut LampSlots<'_>>,
     ) -> Sample {
         let mut out = Sample::default();
@@ -295,21 +306,33 @@ impl PreparedScene {
         let p = hit.point;
         let ambient_l =
             mat.diffuse_reflectance * self.ambient_illuminance_lx / std::f64::consts::PI;
-        // A lamp lens follows its lamp (dark when off); a missing lamp counts as off.
-        let emission_scale = mat
-            .emission_lamp
-            .map_or(1.0, |k| self.lamps.get(k).map_or(0.0, |l| l.scale));
-        let emitted = emission_scale
-            * mat.emitted_luminance_cd_m2(&ShadingGeometry {
-                normal: n,
-                to_light: n,
-                to_eye,
-            });
-        let mut l_sum = emitted + ambient_l;
+        let emitted = mat.emitted_luminance_cd_m2(&ShadingGeometry {
+            normal: n,
+            to_light: n,
+            to_eye,
+        });
+        // A lamp lens shows its lamp's luminance toward the eye (`LampLens`), in the lamp's colour.
+        let (lens_l, lens_rgb) = match mat.lens {
+            Some(lens) if lens.lamp < self.lamps.len() => {
+                let lamp = &self.lamps[lens.lamp];
+                let toward_eye = match eye {
+                    Eye::Point(e) => e - lamp.position_m,
+                    Eye::Direction(d) => d,
+                };
+                let i_cd = lamp.intensity_toward_cd(toward_eye);
+                (
+                    lens.luminance_cd_m2(i_cd, n.dot(to_eye)),
+                    self.lamp_rgb[lens.lamp],
+                )
+            }
+            _ => (0.0, [0.0; 3]),
+        };
+        let mut l_sum = emitted + lens_l + ambient_l;
         let mut e_sum = 0.0;
         let mut c = [0.0f64; 3];
         for i in 0..3 {
-            c[i] = mat.emission_rgb[i] * emitted + mat.tint_rgb[i] * ambient_l;
+            c[i] =
+                mat.emission_rgb[i] * emitted + lens_rgb[i] * lens_l + mat.tint_rgb[i] * ambient_l;
         }
         for (k, lamp) in self.lamps.iter().enumerate() {
             if lamp.scale == 0.0 {
@@ -382,6 +405,13 @@ impl PreparedScene {
             scene::ViewKind::Driver | scene::ViewKind::Lamp => view.vehicle.map(|v| v as u32),
             _ => None,
         };
+        // Lamp lenses are evaluated toward the camera's eye, once per frame (`LampLens`).
+        let eye = match view.projection {
+            scene::Projection::Perspective { .. } => Eye::Point(view.eye_m()),
+            scene::Projection::Orthographic { .. } => {
+                Eye::Direction(-view.ray(w as f64 / 2.0, h as f64 / 2.0).1)
+            }
+        };
         let rows_done = AtomicUsize::new(0);
         let shadow_rays = AtomicUsize::new(0);
         // Per row: (L, E, rgb, per-lamp L, per-lamp E).
@@ -411,6 +441,7 @@ impl PreparedScene {
                         dir,
                         opts.shadows,
                         hidden_vehicle,
+                        eye,
                         lamp_out.as_mut(),
                     );
                     shadows += s.shadow_rays as usize;

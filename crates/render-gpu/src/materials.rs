@@ -3,10 +3,10 @@
 use bytemuck::{Pod, Zeroable};
 
 /// `p0 = (ρ_d, F0, a, R_L)`, `p1 = (R_A, α_ref, α_w, cos β_ref)`, `p2 = (m, emitted L, lens lamp,
-/// 0)`, `tint = (rgb, 0)`, `emission = (rgb, 0)`; units as in `scene::material`. `lens lamp` is
-/// the lamp index + 1 of a lamp lens (`scene::Material::emission_lamp`, 0 for none): the renderer
-/// reads it once and rewrites `emitted L` each frame as the base luminance × the lamp's scale; the
-/// shader does not read it.
+/// lens area)`, `tint = (rgb, 0)`, `emission = (rgb, 0)`; units as in `scene::material`. For a lamp
+/// lens (`scene::LampLens`) `lens lamp` is the lamp index + 1 (0 for other materials) and
+/// `lens area` its area in m²: the renderer rewrites `emitted L` each frame as `s·I(d)/A` toward
+/// the eye and `emission` as the lamp's colour, and the shader divides by `cos θ`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Pod, Zeroable, PartialEq)]
 pub struct GpuMaterial {
@@ -31,13 +31,10 @@ impl GpuMaterial {
 }
 
 impl GpuMaterial {
-    /// The lamp a lens material follows (`p2.z − 1`), None for other materials.
-    pub fn lens_lamp(&self) -> Option<usize> {
-        (self.p2[2] >= 1.0).then(|| self.p2[2] as usize - 1)
+    /// A lamp lens's (lamp index, area m²) (`p2.z − 1`, `p2.w`), None for other materials.
+    pub fn lens(&self) -> Option<(usize, f32)> {
+        (self.p2[2] >= 1.0).then(|| (self.p2[2] as usize - 1, self.p2[3]))
     }
-
-    /// Byte offset of `emitted L` (`p2.y`) in one record.
-    pub const EMITTED_OFFSET: u64 = 36;
 
     /// The GPU record of a scene material (all parameters carried; the shader evaluates the same
     /// formula as `scene::Material::luminance_cd_m2`).
@@ -59,8 +56,8 @@ impl GpuMaterial {
             p2: [
                 f(m.retro_entrance_exponent),
                 f(m.emitted_luminance_cd_m2),
-                m.emission_lamp.map_or(0.0, |k| (k + 1) as f32),
-                0.0,
+                m.lens.map_or(0.0, |l| (l.lamp + 1) as f32),
+                m.lens.map_or(0.0, |l| l.area_m2 as f32),
             ],
             tint: [f(m.tint_rgb[0]), f(m.tint_rgb[1]), f(m.tint_rgb[2]), 0.0],
             emission: [

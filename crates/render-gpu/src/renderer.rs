@@ -371,16 +371,20 @@ pub struct Renderer {
     camera: Option<Camera>,
     lamps: Vec<LampState>,
     material_buffer: wgpu::Buffer,
-    /// Lamp-lens materials, whose emitted luminance follows their lamp's scale (upload).
+    /// Lamp-lens materials, rewritten each frame from their lamp (upload).
     lens_emission: Vec<LensEmission>,
+    /// Samplers of the profiles, for the lenses' intensity toward the eye (empty without lenses).
+    lens_samplers: Vec<photometry::sample::Sampler>,
 }
 
-/// A lamp-lens material (`GpuMaterial::lens_lamp`): its emitted luminance each frame is
-/// `luminance_cd_m2 × scale` of lamp `lamp` (0 when the lamp is off or not given).
+/// A lamp-lens material (`GpuMaterial::lens`): each frame its `emitted L` becomes `s·I(d)/A` of
+/// lamp `lamp` toward the eye and its emission colour the lamp's (`scene::LampLens`; 0 when the
+/// lamp is off or not given). `record` is the material as built.
 struct LensEmission {
     material: usize,
     lamp: usize,
-    luminance_cd_m2: f32,
+    area_m2: f64,
+    record: GpuMaterial,
 }
 
 /// Pipeline constants fixed when the renderer is built (lighting.wgsl / materials.wgsl overrides).
@@ -753,13 +757,20 @@ impl Renderer {
             .iter()
             .enumerate()
             .filter_map(|(material, m)| {
-                m.lens_lamp().map(|lamp| LensEmission {
+                m.lens().map(|(lamp, area_m2)| LensEmission {
                     material,
                     lamp,
-                    luminance_cd_m2: m.p2[1],
+                    area_m2: area_m2 as f64,
+                    record: *m,
                 })
             })
             .collect();
+        // Lenses need each profile's intensity toward the eye once per frame (CPU side).
+        let lens_samplers = if lens_emission.is_empty() {
+            Vec::new()
+        } else {
+            profiles.iter().map(|p| p.sampler()).collect()
+        };
 
         // ---- uniforms ----
         let camera_buffer = device.create_buffer(&wgpu::BufferDescriptor {
@@ -1314,6 +1325,7 @@ impl Renderer {
             lamps: Vec::new(),
             material_buffer,
             lens_emission,
+            lens_samplers,
         })
     }
 
@@ -1566,11 +1578,24 @@ impl Renderer {
                 .copy_from_slice(&vehicle.unwrap_or(u32::MAX).to_ne_bytes());
         }
         for lens in &self.lens_emission {
-            let scale = self.lamps.get(lens.lamp).map_or(0.0, |l| l.scale) as f32;
+            let mut m = lens.record;
+            let (si_over_a, rgb) = match self.lamps.get(lens.lamp) {
+                Some(l) if l.scale > 0.0 => {
+                    let toward_eye = cam
+                        .toward_eye
+                        .unwrap_or(cam.eye_m - l.world_from_lamp.translation);
+                    let d = l.world_from_lamp.matrix3.inverse() * toward_eye;
+                    let i_cd = l.scale * self.lens_samplers[l.profile].intensity_cd(d.normalize());
+                    (i_cd / lens.area_m2, l.rgb)
+                }
+                _ => (0.0, [0.0; 3]),
+            };
+            m.p2[1] = si_over_a as f32;
+            m.emission = [rgb[0] as f32, rgb[1] as f32, rgb[2] as f32, 0.0];
             self.queue.write_buffer(
                 &self.material_buffer,
-                (lens.material * size_of::<GpuMaterial>()) as u64 + GpuMaterial::EMITTED_OFFSET,
-                bytemuck::bytes_of(&(lens.luminance_cd_m2 * scale)),
+                (lens.material * size_of::<GpuMaterial>()) as u64,
+                bytemuck::bytes_of(&m),
             );
         }
         let frame = FrameU {

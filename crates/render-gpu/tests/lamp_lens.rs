@@ -1,6 +1,7 @@
-//! Lamp lenses follow their lamps: a parked car's lenses seen from 10 m ahead emit the lens
-//! luminance (1e5 cd/m², `lamp-lens`) times the lamp's scale, on the CPU reference and the GPU
-//! alike: full when on, half at dim 0.5, dark when off, and each lens by its own lamp.
+//! Lamp lenses show their lamps' light: a parked car's lenses seen from 10 m ahead have the
+//! luminance `L = s·I(d)/(A·cos θ)` (scene::LampLens) with I the lamp's intensity toward the
+//! camera, on the CPU reference and the GPU alike: full when on, half at dim 0.5, dark when off,
+//! and each lens by its own lamp.
 
 use std::path::PathBuf;
 
@@ -10,7 +11,7 @@ use render_gpu::headless::render_scene_frame;
 use render_gpu::{Variant, test_context};
 use scene::{Projection, View, ViewKind};
 
-const LENS_CD_M2: f64 = 1.0e5;
+const EYE: DVec3 = DVec3::new(10.0, 0.0, 0.65);
 const W: u32 = 320;
 const H: u32 = 180;
 
@@ -31,11 +32,7 @@ pair = true
 }
 
 fn front_view() -> View {
-    let world_from_camera = scene::view::look_at(
-        DVec3::new(10.0, 0.0, 0.65),
-        DVec3::new(0.8, 0.0, 0.65),
-        DVec3::Z,
-    );
+    let world_from_camera = scene::view::look_at(EYE, DVec3::new(0.8, 0.0, 0.65), DVec3::Z);
     View {
         name: "front".into(),
         kind: ViewKind::Free,
@@ -77,14 +74,26 @@ fn cpu(s: &scene::Scene) -> Vec<f32> {
         .luminance_cd_m2
 }
 
-/// ((on, dim) of lamps 0 and 1, expected lens luminance of lamps 0 and 1).
-fn cases() -> Vec<([(bool, f64); 2], [f64; 2])> {
+/// (on, dim) of lamps 0 and 1.
+fn cases() -> Vec<[(bool, f64); 2]> {
     vec![
-        ([(true, 1.0), (true, 1.0)], [LENS_CD_M2; 2]),
-        ([(true, 0.5), (true, 1.0)], [0.5 * LENS_CD_M2, LENS_CD_M2]),
-        ([(false, 1.0), (true, 1.0)], [0.0, LENS_CD_M2]),
-        ([(false, 1.0), (false, 1.0)], [0.0, 0.0]),
+        [(true, 1.0), (true, 1.0)],
+        [(true, 0.5), (true, 1.0)],
+        [(false, 1.0), (true, 1.0)],
+        [(false, 1.0), (false, 1.0)],
     ]
+}
+
+/// The closed form per lamp: `s·I(d) / (A·cos θ)`, d from the lamp to the eye, θ at the lens
+/// centre (1 cm behind the lamp, normal along the lamp's +x = world +x here).
+fn expected(s: &scene::Scene) -> [f64; 2] {
+    [0, 1].map(|k| {
+        let l = &s.lamps[k];
+        let p = l.world_position_m();
+        let to_eye = (EYE - (p - 0.01 * DVec3::X)).normalize();
+        let area = scene::material::LENS_WIDTH_M * scene::material::LENS_HEIGHT_M;
+        l.intensity_cd(EYE - p) / (area * to_eye.x)
+    })
 }
 
 /// Sets the pair's (on, dim): lamp 0 is the left lamp (y > 0), seen on the image's right.
@@ -107,8 +116,9 @@ fn check(name: &str, l: &[f32], expected: [f64; 2], full_count: usize) {
                 count * 10 >= full_count * 9,
                 "{name}: {count} lens pixels, {full_count} with the lamp on"
             );
+            // cos θ varies by < 0.1 % over the lens's pixels; f32 images
             assert!(
-                (median - want).abs() <= 1e-4 * want,
+                (median - want).abs() <= 1e-3 * want,
                 "{name}: lens luminance {median}, expected {want}"
             );
         }
@@ -116,19 +126,26 @@ fn check(name: &str, l: &[f32], expected: [f64; 2], full_count: usize) {
 }
 
 #[test]
-fn lenses_follow_on_off_and_dim_on_cpu_and_gpu() {
+fn lenses_show_their_lamps_light_on_cpu_and_gpu() {
     let mut s = scene();
     let full = lenses(&cpu(&s));
     assert!(full[0].0 > 20 && full[1].0 > 20, "lens pixels {full:?}");
     let ctx = test_context();
-    for (states, expected) in cases() {
+    for states in cases() {
         set(&mut s, states);
-        check(&format!("cpu {states:?}"), &cpu(&s), expected, full[0].0);
+        let want = expected(&s);
+        println!("{states:?}: expected lens luminance {want:?} cd/m²");
+        check(&format!("cpu {states:?}"), &cpu(&s), want, full[0].0);
         if let Some(ctx) = &ctx {
             let img =
                 render_scene_frame(ctx, &s, &front_view(), W, H, true, Variant::Map2d).unwrap();
             let l: Vec<f32> = img.luminance.iter().map(|p| p[3]).collect();
-            check(&format!("gpu {states:?}"), &l, expected, full[0].0);
+            check(&format!("gpu {states:?}"), &l, want, full[0].0);
         }
     }
+    // Not a constant: the two lamps send different intensities toward the camera (the low beam
+    // is brighter right of V-V, where lamp 0 sees the camera, than above the left cut-off).
+    set(&mut s, cases()[0]);
+    let [a, b] = expected(&s);
+    assert!(a > 1.5 * b, "lamp 0 {a} cd/m², lamp 1 {b} cd/m²");
 }

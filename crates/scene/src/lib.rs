@@ -31,7 +31,7 @@ use glam::DVec3;
 pub use error::{Location, SceneError};
 pub use lamp::{FrameMapping, LampColor, LampId, LampInstance, PhotometricFrame};
 pub use load::{load, load_str};
-pub use material::{Material, MaterialId, MaterialKind, ShadingGeometry};
+pub use material::{LampLens, Material, MaterialId, MaterialKind, ShadingGeometry};
 pub use mesh::Mesh;
 pub use road::Alignment;
 pub use transform::Euler;

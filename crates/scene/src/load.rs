@@ -12,7 +12,9 @@ use crate::error::{Location, SceneError, suggest};
 use crate::format::*;
 use crate::gltf_import::{self, UpAxis};
 use crate::lamp::{LampColor, LampInstance, PhotometricFrame, working_rgb};
-use crate::material::{Material, MaterialId, MaterialKind, presets};
+use crate::material::{
+    LENS_HEIGHT_M, LENS_WIDTH_M, LampLens, Material, MaterialId, MaterialKind, presets,
+};
 use crate::mesh::Mesh;
 use crate::road::{self, Alignment, CrossSection, SegmentKind, SplitMix64};
 use crate::transform::{Euler, angle_from_percent, parent_from_child};
@@ -879,7 +881,8 @@ impl Builder {
             }
         }
         // Lamp lenses as luminous areas, 1 cm behind each photometric centre, facing the lamp's
-        // axis: one mesh per lamp, with a copy of `lamp-lens` bound to that lamp (dark when off).
+        // axis: one mesh per lamp, with a copy of `lamp-lens` that shows that lamp's luminance
+        // toward the eye (`LampLens`) instead of the preset's fixed one.
         let lens = self.preset("lamp-lens")?;
         for &l in &lamp_ids {
             let lamp = &self.scene.lamps[l];
@@ -894,7 +897,11 @@ impl Builder {
             let mesh_name = format!("{}/lamp-lens", lamp.name);
             let mut m = self.scene.materials[lens].clone();
             m.name = format!("lamp-lens/{}", lamp.name);
-            m.emission_lamp = Some(l);
+            m.emitted_luminance_cd_m2 = 0.0;
+            m.lens = Some(LampLens {
+                lamp: l,
+                area_m2: LENS_WIDTH_M * LENS_HEIGHT_M,
+            });
             let mut lm = Mesh::new(mesh_name, self.push_material(m));
             lm.push_quad(quad[0], quad[1], quad[2], quad[3]);
             local.push(lm);

@@ -34,8 +34,10 @@
 //!   PROJECTED area: `L = I / (A cos_v) = R_A · E⊥ / cos_v`. `cos_v` is clamped at
 //!   [`RETRO_COS_VIEW_MIN`] so an edge-on sign stays finite.
 //! - Emissive: [`Material::emitted_luminance_cd_m2`], not lit by the lamps (luminous areas such
-//!   as another car's lamp lenses); the renderer adds it once, not per lamp. A lens material
-//!   names its lamp ([`Material::emission_lamp`]) and follows that lamp's on/off and dimming.
+//!   as a sign's own light); the renderer adds it once, not per lamp.
+//! - Lamp lens ([`LampLens`]): the luminous area of a lamp shows the lamp's own light,
+//!   `L = s·I(d) / (A·cos θ)` toward the eye, so it follows the lamp's distribution, dimming and
+//!   on/off.
 //!
 //! Colour: the luminance above is photopic (Y). `tint_rgb` is a working-space RGB factor whose
 //! luminance (Rec. 709 / sRGB weights 0.2126, 0.7152, 0.0722) is 1, so it changes colour but not
@@ -101,15 +103,46 @@ pub struct Material {
     pub retro_entrance_exponent: f64,
     /// Luminance emitted by the surface itself, cd/m² (toward every direction on its front side).
     pub emitted_luminance_cd_m2: f64,
-    /// A lamp lens: the emitted luminance is multiplied by this lamp's
-    /// [`crate::LampInstance::intensity_scale`] (dim · tilt factor when on, 0 when off), so the
-    /// lens of a lamp that is off is dark. None: the emission is constant.
+    /// A lamp's luminous area: it shows that lamp's own luminance toward the eye ([`LampLens`]),
+    /// on top of `emitted_luminance_cd_m2`. None for every other material.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub emission_lamp: Option<crate::LampId>,
+    pub lens: Option<LampLens>,
     /// Colour factor of reflected light, luminance-normalised (module doc).
     pub tint_rgb: [f64; 3],
     /// Colour of the emitted light, luminance-normalised.
     pub emission_rgb: [f64; 3],
+}
+
+/// The luminous area (lens) of lamp `lamp`, area `area_m2`. Seen from the eye it has the lamp's
+/// average luminance in that direction: `L = s·I(d) / (A·cos θ)` (luminance of a source of
+/// projected area `A·cos θ` sending `s·I` toward the eye, CIE e-ILV 17-21-050), where `s·I(d)` is
+/// the lamp's intensity toward the eye including its scale (dim · tilt factor, 0 when off) and θ
+/// is the angle between the lens normal and the direction to the eye (`cos θ` clamped at
+/// [`LENS_COS_VIEW_MIN`]). The renderers take `d` once per frame: from the lamp toward the
+/// camera's eye (perspective) or against the view direction (orthographic), uniform over the
+/// lens (far field: at 10 m a 16 cm lens spans 0.9°).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LampLens {
+    pub lamp: crate::LampId,
+    pub area_m2: f64,
+}
+
+/// Size of the luminous quad the loader gives each vehicle lamp (m): 16 cm wide, 8 cm high.
+pub const LENS_WIDTH_M: f64 = 0.16;
+pub const LENS_HEIGHT_M: f64 = 0.08;
+
+/// Smallest `cos θ` a lens's luminance uses, so an edge-on lens stays finite.
+pub const LENS_COS_VIEW_MIN: f64 = 0.05;
+
+impl LampLens {
+    /// `L = s·I / (A · max(cos θ, LENS_COS_VIEW_MIN))` in cd/m² for `intensity_toward_eye_cd` = s·I;
+    /// 0 seen from behind (cos θ ≤ 0).
+    pub fn luminance_cd_m2(&self, intensity_toward_eye_cd: f64, cos_view: f64) -> f64 {
+        if cos_view <= 0.0 || !(self.area_m2 > 0.0) {
+            return 0.0;
+        }
+        intensity_toward_eye_cd / (self.area_m2 * cos_view.max(LENS_COS_VIEW_MIN))
+    }
 }
 
 /// Unit vectors at a surface point, all pointing AWAY from it.
@@ -171,7 +204,7 @@ impl Material {
             retro_entrance_ref_rad: 0.0,
             retro_entrance_exponent: 0.0,
             emitted_luminance_cd_m2: 0.0,
-            emission_lamp: None,
+            lens: None,
             tint_rgb: [1.0; 3],
             emission_rgb: [1.0; 3],
         }

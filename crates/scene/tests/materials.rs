@@ -210,6 +210,24 @@ fn emission_is_independent_of_light_and_front_sided() {
 }
 
 #[test]
+fn lamp_lens_luminance_is_intensity_over_projected_area() {
+    use scene::material::{LENS_COS_VIEW_MIN, LampLens};
+    let lens = LampLens {
+        lamp: 0,
+        area_m2: 0.01,
+    };
+    // L = I / (A cos θ): 1000 cd from 0.01 m² seen at 60° (cos 0.5) is 2e5 cd/m².
+    assert!((lens.luminance_cd_m2(1000.0, 0.5) - 2.0e5).abs() < 1e-6);
+    assert!((lens.luminance_cd_m2(1000.0, 1.0) - 1.0e5).abs() < 1e-6);
+    // Edge-on: cos θ is clamped; from behind: dark.
+    assert_eq!(
+        lens.luminance_cd_m2(1000.0, 1e-6),
+        1000.0 / (0.01 * LENS_COS_VIEW_MIN)
+    );
+    assert_eq!(lens.luminance_cd_m2(1000.0, -0.2), 0.0);
+}
+
+#[test]
 fn degenerate_input_does_not_leak_nan() {
     let m = presets::by_name("asphalt-dry").unwrap();
     // Light exactly opposite the eye (h = 0) and zero vectors.

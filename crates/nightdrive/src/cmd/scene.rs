@@ -281,6 +281,13 @@ fn check(file: PathBuf, json: bool) -> anyhow::Result<ExitCode> {
         if m.emitted_luminance_cd_m2 > 0.0 {
             extra += &format!("  emits {} cd/m²", m.emitted_luminance_cd_m2);
         }
+        if let Some(lens) = m.lens {
+            extra += &format!(
+                "  lens of {} ({} m²: its intensity toward the eye / projected area)",
+                s.lamps.get(lens.lamp).map_or("?", |l| l.name.as_str()),
+                lens.area_m2
+            );
+        }
         println!(
             "  {:24} {:9} ρ {:.3}{}",
             m.name,

@@ -8,10 +8,12 @@
 // tested against `scene::Material::luminance_cd_m2` on sample inputs (tests/material_port.rs).
 //
 // GPU layout (`materials.rs`): p0 = (ρ_d, F0, a, R_L), p1 = (R_A, α_ref, α_w, cos β_ref),
-// p2 = (m, emitted L, lens lamp (not read here), 0), tint = (rgb, 0), emission = (rgb, 0).
-// A lens's emitted L is rewritten per frame with its lamp's scale (renderer.rs `LensEmission`).
+// p2 = (m, emitted L, lens lamp, lens area), tint = (rgb, 0), emission = (rgb, 0).
+// A lamp lens (lens lamp > 0): the renderer writes emitted L = s·I(d)/A toward the eye each frame
+// (renderer.rs `LensEmission`); the luminance is that over cos θ (scene::LampLens).
 
 const RETRO_COS_VIEW_MIN: f32 = 0.01;
+const LENS_COS_VIEW_MIN: f32 = 0.05; // scene::material::LENS_COS_VIEW_MIN
 
 // Specialisation constants (renderer.rs `FixedSpecialisation`): false when no material of the
 // scene has the term, so the compiler drops it (a software rasteriser would otherwise evaluate it
@@ -67,8 +69,12 @@ fn luminance_per_perp_lx(m: Material, n: vec3<f32>, l: vec3<f32>, v: vec3<f32>) 
 
 // Emitted luminance (cd/m², photopic), seen from the front side; colour = emission rgb.
 fn emitted_luminance(m: Material, n: vec3<f32>, v: vec3<f32>) -> f32 {
-    if (dot(n, v) <= 0.0) {
+    let cv = dot(n, v);
+    if (cv <= 0.0) {
         return 0.0;
+    }
+    if (m.p2.z > 0.5) {
+        return m.p2.y / max(cv, LENS_COS_VIEW_MIN);
     }
     return m.p2.y;
 }
