@@ -15,8 +15,9 @@
 //! Lighting variants ([`Variant`]): `direct` (bilinear in the file's own grid from storage
 //! buffers; exact), `map2d` (candela maps over square-root-warped H-V angles, [`map`]), `volume3d`
 //! (I/r² over (map s, map t, ln r), bounded distance range). Maps and volume slices are stored as
-//! (texel, right neighbour) pairs in `Rg32Float`, so the f32-weighted bilinear lookup takes two
-//! loads (twice the memory of one channel; [`MemoryReport::light_data`] counts it).
+//! 2×2 footprints in `Rgba32Float` (each texel with its right, lower and diagonal neighbours), so
+//! the f32-weighted bilinear lookup is one load (four times the memory of one channel;
+//! [`MemoryReport::light_data`] counts it).
 //!
 //! What keeps the lighting pass fast (measured with `nightdrive bench` on the software driver,
 //! where it mattered 2×; the same choices cost nothing on hardware):

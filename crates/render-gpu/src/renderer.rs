@@ -628,16 +628,28 @@ fn tex(dim: wgpu::TextureViewDimension) -> wgpu::BindingType {
     }
 }
 
-/// Candela maps and volume slices as the lighting shader reads them: every texel holds its own
-/// value and its right-hand neighbour's, `(q[i], q[min(i + 1, width − 1)])` per row of `width`
-/// values (Rg32Float, twice the memory), so a bilinear lookup with f32 weights takes two texel
-/// loads instead of four — on the software driver the loads are most of a lookup's cost.
-fn pack_pairs(rows: &[f32], width: usize) -> Vec<f32> {
-    let mut out = Vec::with_capacity(rows.len() * 2);
-    for row in rows.chunks(width.max(1)) {
-        for i in 0..row.len() {
-            out.push(row[i]);
-            out.push(row[(i + 1).min(row.len() - 1)]);
+/// Candela maps and volume slices as the lighting shader reads them: every texel holds the 2×2
+/// footprint that starts at it, `(q[i, j], q[i + 1, j], q[i, j + 1], q[i + 1, j + 1])` (neighbours clamped to the
+/// edge; Rgba32Float, four times the memory), so a bilinear lookup with f32 weights is one texel
+/// load — one cache line — instead of four (hardware filtering's low-precision weights would cost
+/// up to ~0.4 % of the neighbour difference). On the software driver the loads are most of a
+/// lookup's cost: one quad load made map2d's lighting 5–9 % faster than two (value, right
+/// neighbour) pair loads.
+fn pack_quads(layers: &[f32], width: usize, height: usize) -> Vec<f32> {
+    let (w, h) = (width.max(1), height.max(1));
+    let mut out = Vec::with_capacity(layers.len() * 4);
+    for layer in layers.chunks(w * h) {
+        for j in 0..h {
+            let j1 = (j + 1).min(h - 1);
+            for i in 0..w {
+                let i1 = (i + 1).min(w - 1);
+                out.extend([
+                    layer[j * w + i],
+                    layer[j * w + i1],
+                    layer[j1 * w + i],
+                    layer[j1 * w + i1],
+                ]);
+            }
         }
     }
     out
@@ -814,16 +826,20 @@ impl Renderer {
 
         // ---- lamp photometry in the variant's form ----
         let (mut headers, grid) = pack_direct(profiles);
-        let mut map_data: Vec<f32> = vec![0.0; 2];
+        let mut map_data: Vec<f32> = vec![0.0; 4];
         let (mut map_w, mut map_h, mut map_layers) = (1u32, 1u32, 1u32);
-        let mut vol_data: Vec<f32> = vec![0.0; 2];
+        let mut vol_data: Vec<f32> = vec![0.0; 4];
         let (mut vol_w, mut vol_h, mut vol_d) = (1u32, 1u32, 1u32);
         match cfg.variant {
             Variant::Direct => {
                 memory.light_data = (grid.len() * 4 + headers.len() * size_of::<ProfileU>()) as u64;
             }
             Variant::Map2d => {
-                map_data = pack_pairs(&build_maps(&cfg.map, profiles), cfg.map.width as usize);
+                map_data = pack_quads(
+                    &build_maps(&cfg.map, profiles),
+                    cfg.map.width as usize,
+                    cfg.map.height as usize,
+                );
                 (map_w, map_h, map_layers) = (cfg.map.width, cfg.map.height, profiles.len() as u32);
                 memory.light_data = (map_data.len() * 4) as u64;
             }
@@ -843,7 +859,7 @@ impl Renderer {
                         vol_data.extend(m.iter().map(|&i| (i as f64 * inv_r2) as f32));
                     }
                 }
-                vol_data = pack_pairs(&vol_data, spec.width as usize);
+                vol_data = pack_quads(&vol_data, spec.width as usize, spec.height as usize);
                 (vol_w, vol_h, vol_d) = (spec.width, spec.height, slices * profiles.len() as u32);
                 if vol_d > ctx.limits.max_texture_dimension_3d {
                     return Err(GpuError::Config(format!(
@@ -881,7 +897,7 @@ impl Renderer {
                 mip_level_count: 1,
                 sample_count: 1,
                 dimension: wgpu::TextureDimension::D2,
-                format: wgpu::TextureFormat::Rg32Float, // pack_pairs
+                format: wgpu::TextureFormat::Rgba32Float, // pack_quads
                 usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
                 view_formats: &[],
             },
@@ -900,7 +916,7 @@ impl Renderer {
                 mip_level_count: 1,
                 sample_count: 1,
                 dimension: wgpu::TextureDimension::D3,
-                format: wgpu::TextureFormat::Rg32Float, // pack_pairs
+                format: wgpu::TextureFormat::Rgba32Float, // pack_quads
                 usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
                 view_formats: &[],
             },
@@ -1884,13 +1900,18 @@ impl RenderConfig {
 #[cfg(test)]
 mod tests {
     #[test]
-    fn pairs_hold_each_texel_and_its_right_neighbour() {
-        let rows = [1.0, 2.0, 3.0, 10.0, 20.0, 30.0];
-        assert_eq!(
-            super::pack_pairs(&rows, 3),
-            [
-                1.0, 2.0, 2.0, 3.0, 3.0, 3.0, 10.0, 20.0, 20.0, 30.0, 30.0, 30.0
-            ]
-        );
+    fn quads_hold_each_texels_footprint_clamped_at_the_edges() {
+        // One layer of 3 × 2, then a second layer: layers do not bleed into each other.
+        let layers = [
+            1.0, 2.0, 3.0, 10.0, 20.0, 30.0, 7.0, 7.0, 7.0, 8.0, 8.0, 9.0,
+        ];
+        let q = super::pack_quads(&layers, 3, 2);
+        assert_eq!(q.len(), 48);
+        assert_eq!(q[0..4], [1.0, 2.0, 10.0, 20.0]);
+        assert_eq!(q[8..12], [3.0, 3.0, 30.0, 30.0]); // right edge
+        assert_eq!(q[12..16], [10.0, 20.0, 10.0, 20.0]); // bottom edge
+        assert_eq!(q[20..24], [30.0, 30.0, 30.0, 30.0]); // corner
+        assert_eq!(q[24..28], [7.0, 7.0, 8.0, 8.0]); // second layer
+        assert_eq!(q[44..48], [9.0, 9.0, 9.0, 9.0]);
     }
 }

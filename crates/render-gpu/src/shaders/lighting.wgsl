@@ -175,18 +175,19 @@ fn intensity_direct(pi: u32, d: vec3<f32>) -> f32 {
 //MAP_PARAMETERISATION
 
 // Bilinear in f32 (hardware filtering's low-precision weights would cost up to ~0.4 % of the
-// neighbour difference) from two loads: each texel holds (q[i], q[i + 1]) (renderer.rs
-// `pack_pairs`). `uv` in continuous texel units (texel centres at i + 0.5); clamp to edge.
-fn bilinear_pairs(a: vec2<f32>, b: vec2<f32>, t: vec2<f32>) -> f32 {
-    return mix(mix(a.x, a.y, t.x), mix(b.x, b.y, t.x), t.y);
+// neighbour difference) from one load: each texel holds its 2×2 footprint
+// (q[i, j], q[i + 1, j], q[i, j + 1], q[i + 1, j + 1]) (renderer.rs `pack_quads`). `uv` in
+// continuous texel units (texel centres at i + 0.5); clamp to edge.
+fn bilinear_quad(q: vec4<f32>, t: vec2<f32>) -> f32 {
+    return mix(mix(q.x, q.y, t.x), mix(q.z, q.w, t.x), t.y);
 }
 
-// Pair column, rows and weights of the bilinear footprint of `uv` in a w × h texture: left of the
-// first texel centre the weight of the pair's right value is 0 (both neighbours are texel 0).
+// Texel and weights of the bilinear footprint of `uv` in a w × h texture. Outside the first
+// texel centre of a row or column both neighbours are the edge texel, so its weight is 0 there
+// (past the last centre the clamped quad holds the edge texel twice, any weight gives it).
 struct Footprint {
     i: i32,
-    j0: i32,
-    j1: i32,
+    j: i32,
     t: vec2<f32>,
 }
 
@@ -195,19 +196,15 @@ fn footprint(uv: vec2<f32>, w: i32, h: i32) -> Footprint {
     let f = floor(st);
     let fi = vec2<i32>(f);
     var o: Footprint;
-    o.t = vec2<f32>(select(st.x - f.x, 0.0, fi.x < 0), st.y - f.y);
+    o.t = vec2<f32>(select(st.x - f.x, 0.0, fi.x < 0), select(st.y - f.y, 0.0, fi.y < 0));
     o.i = clamp(fi.x, 0, w - 1);
-    o.j0 = clamp(fi.y, 0, h - 1);
-    o.j1 = clamp(fi.y + 1, 0, h - 1);
+    o.j = clamp(fi.y, 0, h - 1);
     return o;
 }
 
 fn load_map(layer: u32, uv: vec2<f32>) -> f32 {
     let fp = footprint(uv, i32(frame.map_size.x), i32(frame.map_size.y));
-    let l = i32(layer);
-    let a = textureLoad(cd_maps, vec2<i32>(fp.i, fp.j0), l, 0).xy;
-    let b = textureLoad(cd_maps, vec2<i32>(fp.i, fp.j1), l, 0).xy;
-    return bilinear_pairs(a, b, fp.t);
+    return bilinear_quad(textureLoad(cd_maps, vec2<i32>(fp.i, fp.j), i32(layer), 0), fp.t);
 }
 
 fn intensity_map2d(layer: u32, d: vec3<f32>) -> f32 {
@@ -229,18 +226,9 @@ fn e_over_volume(first_slice: u32, d: vec3<f32>, r: f32) -> f32 {
     let tz = wz - f32(k0);
     let fp = footprint(uv, i32(frame.map_size.x), i32(frame.map_size.y));
     let z0 = i32(first_slice + k0);
-    let z1 = z0 + 1;
-    let a = bilinear_pairs(
-        textureLoad(e_volume, vec3<i32>(fp.i, fp.j0, z0), 0).xy,
-        textureLoad(e_volume, vec3<i32>(fp.i, fp.j1, z0), 0).xy,
-        fp.t,
-    );
-    let b = bilinear_pairs(
-        textureLoad(e_volume, vec3<i32>(fp.i, fp.j0, z1), 0).xy,
-        textureLoad(e_volume, vec3<i32>(fp.i, fp.j1, z1), 0).xy,
-        fp.t,
-    );
-    return mix(a, b, tz);
+    let a = textureLoad(e_volume, vec3<i32>(fp.i, fp.j, z0), 0);
+    let b = textureLoad(e_volume, vec3<i32>(fp.i, fp.j, z0 + 1), 0);
+    return mix(bilinear_quad(a, fp.t), bilinear_quad(b, fp.t), tz);
 }
 
 fn oct_decode(e: vec2<f32>) -> vec3<f32> {
