@@ -28,13 +28,17 @@
 //!   the scene uses — so branches not taken are compiled out (a software rasteriser runs both
 //!   sides of every branch); one pipeline pair per display setting, created when first used;
 //! - the full-screen pass is split by the G-buffer depth into surface and background pixels, so
-//!   the lamp loop never runs for the sky.
+//!   the lamp loop never runs for the sky;
 //! - lamps of one cluster share a shadow map (2 maps instead of 8 for two housings) and, in
 //!   groups of 1/2/4/8 lamps (a pipeline constant, [`shadow::lamp_group`]), one shadow lookup;
 //! - candela maps are square-root warped, so road pixels below the cut-off find neighbouring
-//!   pixels' texels in cache ([`map`]).
+//!   pixels' texels in cache ([`map`]);
 //! - no colour clears: the G-buffer marks its background with a depth-1 full-screen triangle
-//!   (depth test Equal), and the lighting pass's two pipelines write every pixel.
+//!   (depth test Equal), and the lighting pass's two pipelines write every pixel;
+//! - a candela-map texel holds its whole 2×2 footprint, so a lookup is one load (map2d lighting
+//!   7–12 % faster than two pair loads, volume3d 12–17 %);
+//! - `direct` finds its cell through a bin table per angle axis instead of bisection (same cell,
+//!   tested against the bisection; lighting 16 % faster).
 
 pub mod bench;
 pub mod context;

@@ -225,6 +225,9 @@ struct LampU {
 struct ProfileU {
     a: [u32; 4],
     b: [u32; 4],
+    /// Bin tables of the direct lookup (`angle_bins`): h table offset, h bins, v table offset,
+    /// v bins (0 bins: one angle, no table).
+    c: [u32; 4],
 }
 
 const SHADOW_STRIDE: u64 = 256;
@@ -655,7 +658,8 @@ fn pack_quads(layers: &[f32], width: usize, height: usize) -> Vec<f32> {
     out
 }
 
-/// Lamp photometry packed for the `direct` variant: headers + one f32 array of angles and candela.
+/// Lamp photometry packed for the `direct` variant: headers + one f32 array of angles, candela
+/// and the angles' bin tables (`angle_bins`).
 fn pack_direct(profiles: &[IntensityDistribution]) -> (Vec<ProfileU>, Vec<f32>) {
     let mut headers = Vec::new();
     let mut grid: Vec<f32> = Vec::new();
@@ -665,12 +669,22 @@ fn pack_direct(profiles: &[IntensityDistribution]) -> (Vec<ProfileU>, Vec<f32>) 
             photometry::PhotometricType::B => 1,
             photometry::PhotometricType::C => 2,
         };
+        let h_angles: Vec<f32> = p.horizontal_deg.iter().map(|&x| x as f32).collect();
+        let v_angles: Vec<f32> = p.vertical_deg.iter().map(|&x| x as f32).collect();
         let h_off = grid.len() as u32;
-        grid.extend(p.horizontal_deg.iter().map(|&x| x as f32));
+        grid.extend(&h_angles);
         let v_off = grid.len() as u32;
-        grid.extend(p.vertical_deg.iter().map(|&x| x as f32));
+        grid.extend(&v_angles);
         let c_off = grid.len() as u32;
         grid.extend(p.candela_cd.iter().map(|&x| x as f32));
+        let mut table = |angles: &[f32]| -> [u32; 2] {
+            let bins = angle_bins(angles);
+            let at = grid.len() as u32;
+            grid.extend(bins.iter().map(|&i| i as f32));
+            [at, bins.len() as u32]
+        };
+        let [ht, hn] = table(&h_angles);
+        let [vt, vn] = table(&v_angles);
         headers.push(ProfileU {
             a: [
                 ty,
@@ -679,12 +693,44 @@ fn pack_direct(profiles: &[IntensityDistribution]) -> (Vec<ProfileU>, Vec<f32>) 
                 h_off,
             ],
             b: [v_off, c_off, headers.len() as u32, 0],
+            c: [ht, hn, vt, vn],
         });
     }
     if grid.is_empty() {
         grid.push(0.0);
     }
     (headers, grid)
+}
+
+/// Bin table that replaces the direct lookup's bisection (thesis: "the neighbours are found by
+/// bisection") with one load and a short forward scan, same result. `angles` increase strictly
+/// (f32, as the shader holds them). K bins of equal width over [first, last], K = span / (smallest
+/// step) + 1 (at most 4096), so a bin holds at most one node and the scan takes at most two steps
+/// where no bin is clamped. Entry k is a lower bound of the cell index for every x in bin k:
+/// the last node at or below the bin's start, less one (the shader computes the bin in f32,
+/// which may round a point just below a bin's start into it). Empty for a single angle.
+fn angle_bins(angles: &[f32]) -> Vec<u32> {
+    let n = angles.len();
+    if n < 2 {
+        return Vec::new();
+    }
+    let (first, last) = (angles[0] as f64, angles[n - 1] as f64);
+    let min_step = angles
+        .windows(2)
+        .map(|w| w[1] as f64 - w[0] as f64)
+        .fold(f64::INFINITY, f64::min);
+    let k = (((last - first) / min_step).ceil() as usize + 1).clamp(1, 4096);
+    let width = (last - first) / k as f64;
+    let mut lo = 0usize;
+    (0..k)
+        .map(|b| {
+            let start = first + b as f64 * width;
+            while lo + 1 < n - 1 && angles[lo + 1] as f64 <= start {
+                lo += 1;
+            }
+            lo.saturating_sub(1) as u32
+        })
+        .collect()
 }
 
 /// Candela maps of every profile (layer-major), sampled at texel centres by
@@ -1899,6 +1945,76 @@ impl RenderConfig {
 
 #[cfg(test)]
 mod tests {
+    /// lighting.wgsl `bracket` with the bin table, in f32 as the shader computes it.
+    fn bracket_with_bins(angles: &[f32], bins: &[u32], x: f32) -> Option<usize> {
+        let n = angles.len();
+        let (first, last) = (angles[0], angles[n - 1]);
+        if x < first || x > last {
+            return None;
+        }
+        let k = bins.len() as u32;
+        let bin = (((x - first) / (last - first) * k as f32) as u32).min(k - 1);
+        let mut lo = bins[bin as usize] as usize;
+        while lo + 2 < n && angles[lo + 1] <= x {
+            lo += 1;
+        }
+        Some(lo)
+    }
+
+    /// The last node ≤ x, at most n − 2 (what the bisection found).
+    fn bisect(angles: &[f32], x: f32) -> Option<usize> {
+        let n = angles.len();
+        if x < angles[0] || x > angles[n - 1] {
+            return None;
+        }
+        let (mut lo, mut hi) = (0, n - 1);
+        while hi - lo > 1 {
+            let mid = (lo + hi) / 2;
+            if angles[mid] <= x {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        Some(lo)
+    }
+
+    #[test]
+    fn bin_tables_find_the_cell_the_bisection_finds() {
+        // Uniform, refined around a cut-off (as the synthetic low beam), Type C planes, two
+        // nodes, and a grid whose span needs more than 4096 bins (so bins hold several nodes).
+        let mut refined: Vec<f32> = (-25..=-3).map(|x| x as f32).collect();
+        refined.extend((1..60).map(|k| -3.0 + 0.1 * k as f32));
+        refined.extend((3..=10).map(|x| x as f32));
+        let grids: Vec<Vec<f32>> = vec![
+            (0..=36).map(|k| k as f32 * 5.0).collect(),
+            refined,
+            (0..24).map(|k| k as f32 * 15.0).collect(),
+            vec![-90.0, 90.0],
+            (0..=9000).map(|k| -90.0 + k as f32 * 0.02).collect(),
+        ];
+        for angles in &grids {
+            let bins = super::angle_bins(angles);
+            assert!(!bins.is_empty() && bins.len() <= 4096);
+            let (first, last) = (angles[0], angles[angles.len() - 1]);
+            let mut xs: Vec<f32> = angles.clone();
+            xs.extend(angles.windows(2).map(|w| 0.5 * (w[0] + w[1])));
+            xs.extend(angles.iter().map(|a| a.next_down()));
+            xs.extend(angles.iter().map(|a| a.next_up()));
+            xs.extend((0..=1000).map(|k| first + (last - first) * k as f32 / 1000.0));
+            xs.extend([first - 1.0, last + 1.0]);
+            for x in xs {
+                assert_eq!(
+                    bracket_with_bins(angles, &bins, x),
+                    bisect(angles, x),
+                    "x = {x} in {} angles {first}…{last}",
+                    angles.len()
+                );
+            }
+        }
+        assert!(super::angle_bins(&[5.0]).is_empty());
+    }
+
     #[test]
     fn quads_hold_each_texels_footprint_clamped_at_the_edges() {
         // One layer of 3 × 2, then a second layer: layers do not bleed into each other.

@@ -62,6 +62,8 @@ struct Profile {
     a: vec4<u32>,
     // x = offset of v angles, y = offset of candela (h-major), z = map layer, w = volume first slice
     b: vec4<u32>,
+    // bin tables (renderer.rs `angle_bins`): x = h table offset, y = h bins, z = v offset, w = v bins
+    c: vec4<u32>,
 }
 
 // Layout in materials.wgsl / materials.rs.
@@ -112,26 +114,25 @@ fn native_angles(ptype: u32, d: vec3<f32>) -> vec2<f32> {
 
 // Cell of `x` in the n increasing angles at grid[off..off+n]: (index i of the lower node, weight t
 // of the upper node). i < 0 when x is outside [first, last] (intensity 0 there, never extrapolated).
-fn bracket(off: u32, n: u32, x: f32) -> vec2<f32> {
+// The thesis finds the neighbours by bisection; the bin table at grid[table..table+bins]
+// (renderer.rs `angle_bins`) gives a lower bound of i in one load, and a forward scan of at most a
+// few steps finds the same cell (the last node ≤ x, at most n − 2).
+fn bracket(off: u32, n: u32, x: f32, table: u32, bins: u32) -> vec2<f32> {
     if (n == 1u) {
         return vec2<f32>(select(-1.0, 0.0, x == grid[off]), 0.0);
     }
-    if (x < grid[off] || x > grid[off + n - 1u]) {
+    let first = grid[off];
+    let last = grid[off + n - 1u];
+    if (x < first || x > last) {
         return vec2<f32>(-1.0, 0.0);
     }
-    var lo = 0u;
-    var hi = n - 1u;
-    // bisection (thesis: "the neighbours are found by bisection")
-    while (hi - lo > 1u) {
-        let mid = (lo + hi) / 2u;
-        if (grid[off + mid] <= x) {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
+    let bin = min(u32((x - first) / (last - first) * f32(bins)), bins - 1u);
+    var lo = u32(grid[table + bin]);
+    while (lo + 2u < n && grid[off + lo + 1u] <= x) {
+        lo = lo + 1u;
     }
     let x0 = grid[off + lo];
-    let x1 = grid[off + hi];
+    let x1 = grid[off + lo + 1u];
     return vec2<f32>(f32(lo), clamp((x - x0) / (x1 - x0), 0.0, 1.0));
 }
 
@@ -151,9 +152,9 @@ fn intensity_direct(pi: u32, d: vec3<f32>) -> f32 {
     if (nh == 1u && p.a.x == 2u) {
         bh = vec2<f32>(0.0, 0.0); // rotational symmetry: one plane for every C
     } else {
-        bh = bracket(p.a.w, nh, a);
+        bh = bracket(p.a.w, nh, a, p.c.x, p.c.y);
     }
-    let bv = bracket(p.b.x, nv, ab.y);
+    let bv = bracket(p.b.x, nv, ab.y, p.c.z, p.c.w);
     if (bh.x < 0.0 || bv.x < 0.0) {
         return 0.0;
     }
