@@ -632,12 +632,12 @@ fn tex(dim: wgpu::TextureViewDimension) -> wgpu::BindingType {
 }
 
 /// Candela maps and volume slices as the lighting shader reads them: every texel holds the 2×2
-/// footprint that starts at it, `(q[i, j], q[i + 1, j], q[i, j + 1], q[i + 1, j + 1])` (neighbours clamped to the
-/// edge; Rgba32Float, four times the memory), so a bilinear lookup with f32 weights is one texel
-/// load — one cache line — instead of four (hardware filtering's low-precision weights would cost
-/// up to ~0.4 % of the neighbour difference). On the software driver the loads are most of a
-/// lookup's cost: one quad load made map2d's lighting 5–9 % faster than two (value, right
-/// neighbour) pair loads.
+/// footprint that starts at it, `(q[i, j], q[i + 1, j], q[i, j + 1], q[i + 1, j + 1])`
+/// (neighbours clamped to the edge; Rgba32Float, four times the memory), so a bilinear lookup
+/// with f32 weights is one texel load — one cache line — instead of four (hardware filtering's
+/// low-precision weights would cost up to ~0.4 % of the neighbour difference). On the software
+/// driver the loads are most of a lookup's cost: quads made the lighting 7–12 % (map2d) and
+/// 12–17 % (volume3d) faster than (value, right neighbour) pairs with two loads per slice.
 fn pack_quads(layers: &[f32], width: usize, height: usize) -> Vec<f32> {
     let (w, h) = (width.max(1), height.max(1));
     let mut out = Vec::with_capacity(layers.len() * 4);
