@@ -1091,13 +1091,12 @@ pub fn write_lm63_2019_with_tilt(
     match tilt {
         None => out.push_str("TILT=NONE\n"),
         Some(t) => {
-            use crate::tilt::LampToLuminaire as G;
-            let geometry = match t.geometry {
-                G::Vertical => 1,
-                G::HorizontalStays => 2,
-                G::HorizontalTilts => 3,
-            };
-            let _ = writeln!(out, "TILT=INCLUDE\n{geometry}\n{}", t.angles_deg().len());
+            let _ = writeln!(
+                out,
+                "TILT=INCLUDE\n{}\n{}",
+                t.geometry.code(),
+                t.angles_deg().len()
+            );
             write_wrapped(&mut out, t.angles_deg().iter().copied());
             write_wrapped(&mut out, t.multipliers().iter().copied());
         }

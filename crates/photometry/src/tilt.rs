@@ -5,7 +5,7 @@
 //! installed luminaire is tilted from the position it was measured in. The candela values hold for
 //! tilt 0; at tilt τ every value is multiplied by `f(τ)`.
 //!
-//! nightdrive's reading (`docs/conventions.md` §5a):
+//! nightdrive's reading (`docs/conventions.md` §5, "TILT factors"):
 //! - τ is the angle between the luminaire's measured up axis (+z of the lamp frame, which is the
 //!   photometric frame of every type after the file-convention fix) posed in the world and the
 //!   world's up: `τ = acos(ẑ_lamp · ẑ_world)`, 0…180°;
@@ -35,6 +35,15 @@ impl LampToLuminaire {
             2 => Some(Self::HorizontalStays),
             3 => Some(Self::HorizontalTilts),
             _ => None,
+        }
+    }
+
+    /// The LM-63 code: 1, 2 or 3 (the inverse of [`Self::from_code`]).
+    pub fn code(self) -> i64 {
+        match self {
+            Self::Vertical => 1,
+            Self::HorizontalStays => 2,
+            Self::HorizontalTilts => 3,
         }
     }
 
@@ -176,6 +185,14 @@ mod tests {
         assert!((tilt_deg_from_up(up) - 25.0).abs() < 1e-12);
         let f = table().multiplier_at(tilt_deg_from_up(up));
         assert!((f - (1.0 - 0.1 * 25.0 / 30.0)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn geometry_codes_round_trip() {
+        for code in 1..=3 {
+            assert_eq!(LampToLuminaire::from_code(code).unwrap().code(), code);
+        }
+        assert_eq!(LampToLuminaire::from_code(4), None);
     }
 
     #[test]
