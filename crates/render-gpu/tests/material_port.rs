@@ -9,29 +9,33 @@ use photometry::{IntensityDistribution, PhotometricType, Symmetry};
 use render_gpu::{Camera, GpuMaterial, RenderConfig, Renderer, Variant, test_context};
 use scene::{ShadingGeometry, material::presets};
 
-#[test]
-fn every_preset_matches_the_rust_model() {
-    let Some(ctx) = test_context() else { return };
-    // Smooth wide distribution (Type A, 1000…2000 cd over H ±60°, V ±40°).
-    let h: Vec<f64> = (-12..=12).map(|x| x as f64 * 5.0).collect();
-    let v: Vec<f64> = (-8..=8).map(|x| x as f64 * 5.0).collect();
-    let cd: Vec<f64> = h
-        .iter()
-        .flat_map(|&a| {
-            v.iter()
-                .map(move |&b| 1000.0 + 1000.0 * (a / 60.0 + b / 40.0).cos().abs())
-        })
-        .collect();
-    let dist = IntensityDistribution::new(PhotometricType::A, h, v, cd, Symmetry::None).unwrap();
-    let profiles = [dist];
-    let lamps = vec![lamp(DVec3::new(0.0, 0.3, 1.0), 0.0, 5.0, 0, 1.0)];
-    let eye = DVec3::new(0.0, 0.0, 1.2);
-    let (w, hgt) = (160, 90);
-    let camera = Camera::look(eye, DVec3::new(1.0, 0.0, -0.15), DVec3::Z, 50.0, w, hgt);
-    let mut worst = 0.0f64;
-    for name in presets::NAMES {
-        let m = presets::by_name(name).unwrap();
-        // ground plane and a wall facing the lamp (near-retro geometry for the sheeting)
+/// Sample geometry: a smooth wide distribution (Type A, 1000…2000 cd over H ±60°, V ±40°), one
+/// lamp, a camera 1.2 m above a ground plane with a wall facing the lamp (near-retro geometry for
+/// the sheeting). The ground is seen from 1.2 m, so its view angles run to grazing.
+struct Setup {
+    profiles: [IntensityDistribution; 1],
+    lamps: Vec<render_gpu::LampState>,
+    eye: DVec3,
+    camera: Camera,
+    tris: Vec<render_gpu::Triangle>,
+    size: (u32, u32),
+}
+
+impl Setup {
+    fn new() -> Self {
+        let h: Vec<f64> = (-12..=12).map(|x| x as f64 * 5.0).collect();
+        let v: Vec<f64> = (-8..=8).map(|x| x as f64 * 5.0).collect();
+        let cd: Vec<f64> = h
+            .iter()
+            .flat_map(|&a| {
+                v.iter()
+                    .map(move |&b| 1000.0 + 1000.0 * (a / 60.0 + b / 40.0).cos().abs())
+            })
+            .collect();
+        let dist =
+            IntensityDistribution::new(PhotometricType::A, h, v, cd, Symmetry::None).unwrap();
+        let eye = DVec3::new(0.0, 0.0, 1.2);
+        let (w, hgt) = (160, 90);
         let mut tris = ground(-1.0, 60.0, 20.0, 0);
         tris.extend(quad(
             DVec3::new(12.0, 2.0, 0.0),
@@ -40,25 +44,49 @@ fn every_preset_matches_the_rust_model() {
             DVec3::new(12.0, 2.0, 2.5),
             0,
         ));
+        Self {
+            profiles: [dist],
+            lamps: vec![lamp(DVec3::new(0.0, 0.3, 1.0), 0.0, 5.0, 0, 1.0)],
+            eye,
+            camera: Camera::look(eye, DVec3::new(1.0, 0.0, -0.15), DVec3::Z, 50.0, w, hgt),
+            tris,
+            size: (w, hgt),
+        }
+    }
+
+    /// Every surface and its material `m` rendered with the direct variant, no shadows.
+    fn render(&self, ctx: &render_gpu::GpuContext, m: &scene::Material) -> render_gpu::FrameImages {
         let cfg = RenderConfig {
-            width: w,
-            height: hgt,
+            width: self.size.0,
+            height: self.size.1,
             variant: Variant::Direct,
             shadows: false,
             ..Default::default()
         };
         let mut r = Renderer::new(
-            &ctx,
+            ctx,
             cfg,
-            &tris,
-            &[GpuMaterial::from_scene(&m)],
-            &profiles,
+            &self.tris,
+            &[GpuMaterial::from_scene(m)],
+            &self.profiles,
             1,
         )
         .unwrap();
-        r.set_camera(camera);
-        r.set_lamps(&lamps).unwrap();
-        let img = r.render_and_read().unwrap();
+        r.set_camera(self.camera);
+        r.set_lamps(&self.lamps).unwrap();
+        r.render_and_read().unwrap()
+    }
+}
+
+#[test]
+fn every_preset_matches_the_rust_model() {
+    let Some(ctx) = test_context() else { return };
+    let setup = Setup::new();
+    let (profiles, lamps, eye) = (&setup.profiles, &setup.lamps, setup.eye);
+    let mut worst = 0.0f64;
+    for name in presets::NAMES {
+        let m = presets::by_name(name).unwrap();
+        let img = setup.render(&ctx, &m);
         let l = &lamps[0];
         let pos = l.world_from_lamp.translation;
         let mut errs = Vec::new();
@@ -106,4 +134,54 @@ fn every_preset_matches_the_rust_model() {
         worst = worst.max(max);
     }
     eprintln!("worst relative error over all presets: {worst:.1e}");
+}
+
+#[test]
+fn a_lamp_lens_matches_lamp_lens_per_pixel() {
+    // The lamp's own lens material on every surface: L = s·I(d)/(A·max(cos θ, 0.05)) with d from
+    // the lamp to the eye (once per frame) and θ per pixel. The ground runs to grazing view
+    // angles, so the clamp is exercised; the wall is seen nearly head-on.
+    let Some(ctx) = test_context() else { return };
+    let mut setup = Setup::new();
+    // The lens's lamp faces the camera from 20 m ahead (yaw 180°), so I toward the eye is inside
+    // its ±60° × ±40° web (about 2° off its axis); dimmed to 0.8.
+    setup.lamps = vec![lamp(DVec3::new(20.0, 0.5, 1.0), 180.0, 0.0, 0, 0.8)];
+    let mut m = presets::by_name("lamp-lens").unwrap();
+    m.emitted_luminance_cd_m2 = 0.0;
+    m.diffuse_reflectance = 0.0;
+    let lens = scene::LampLens {
+        lamp: 0,
+        area_m2: 0.0128,
+    };
+    m.lens = Some(lens);
+    let img = setup.render(&ctx, &m);
+    let l = &setup.lamps[0];
+    let pos = l.world_from_lamp.translation;
+    let i_cd = l.scale
+        * setup.profiles[0].intensity_cd(l.world_from_lamp.matrix3.inverse() * (setup.eye - pos));
+    assert!(i_cd > 500.0, "s·I toward the eye {i_cd} cd");
+    let (mut errs, mut clamped) = (Vec::new(), 0);
+    for i in 0..img.luminance.len() {
+        let p = img.position_m[i];
+        if p[0].is_nan() {
+            continue;
+        }
+        let p = DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64);
+        let nn = img.normal[i];
+        let n = DVec3::new(nn[0] as f64, nn[1] as f64, nn[2] as f64);
+        let cos_view = n.dot((setup.eye - p).normalize());
+        clamped += usize::from(cos_view < scene::material::LENS_COS_VIEW_MIN);
+        let want = lens.luminance_cd_m2(i_cd, cos_view);
+        if want > 0.0 {
+            errs.push((img.luminance[i][3] as f64, want));
+        }
+    }
+    let (med, p99, n) = rel_stats(&errs);
+    eprintln!("lens: median {med:.1e} p99 {p99:.1e} over {n} px, {clamped} clamped");
+    assert!(
+        n > 1000 && clamped > 50,
+        "{n} lit pixels, {clamped} clamped"
+    );
+    // f32 normals and positions near grazing: cos θ carries ~1e-4 there
+    assert!(med < 1e-4 && p99 < 2e-3, "median {med} p99 {p99}");
 }
