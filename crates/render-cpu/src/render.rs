@@ -268,19 +268,38 @@ impl PreparedScene {
         shadows: bool,
         per_lamp: Option<&mut LampSlots<'_>>,
     ) -> Sample {
-        self.shade_from(origin, dir, shadows, None, Eye::Point(origin), per_lamp)
+        let lens_cd = self.lens_intensities_cd(Eye::Point(origin));
+        self.shade_from(origin, dir, shadows, None, &lens_cd, per_lamp)
+    }
+
+    /// Per material: the intensity (cd, scale included) its lens's lamp sends toward `eye`, 0 for
+    /// materials that are not lamp lenses. Once per frame, as `scene::LampLens` defines `d`.
+    pub fn lens_intensities_cd(&self, eye: Eye) -> Vec<f64> {
+        self.materials
+            .iter()
+            .map(|m| match m.lens {
+                Some(lens) if lens.lamp < self.lamps.len() => {
+                    let lamp = &self.lamps[lens.lamp];
+                    lamp.intensity_toward_cd(match eye {
+                        Eye::Point(e) => e - lamp.position_m,
+                        Eye::Direction(d) => d,
+                    })
+                }
+                _ => 0.0,
+            })
+            .collect()
     }
 
     /// [`Self::shade`] for a camera riding inside `hidden_vehicle`: that vehicle's triangles are
     /// invisible to the primary ray (they still cast shadows of other lamps).
-    /// `eye` is where lamp lenses are seen from (`scene::LampLens`).
+    /// `lens_cd` is [`Self::lens_intensities_cd`] for the frame's eye.
     pub fn shade_from(
         &self,
         origin: DVec3,
         dir: DVec3,
         shadows: bool,
         hidden_vehicle: Option<u32>,
-        eye: Eye,
+        lens_cd: &[f64],
         mut per_lamp: Option<&mut LampSlots<'_>>,
     ) -> Sample {
         let mut out = Sample::default();
@@ -302,7 +321,8 @@ impl PreparedScene {
         out.hit = Some(hit);
         let to_eye = -dir;
         let n = self.shading_normal(hit.triangle, hit.b1, hit.b2, hit.normal, to_eye);
-        let mat = &self.materials[self.tri_material[hit.triangle as usize] as usize];
+        let mat_id = self.tri_material[hit.triangle as usize] as usize;
+        let mat = &self.materials[mat_id];
         let p = hit.point;
         let ambient_l =
             mat.diffuse_reflectance * self.ambient_illuminance_lx / std::f64::consts::PI;
@@ -313,18 +333,10 @@ impl PreparedScene {
         });
         // A lamp lens shows its lamp's luminance toward the eye (`LampLens`), in the lamp's colour.
         let (lens_l, lens_rgb) = match mat.lens {
-            Some(lens) if lens.lamp < self.lamps.len() => {
-                let lamp = &self.lamps[lens.lamp];
-                let toward_eye = match eye {
-                    Eye::Point(e) => e - lamp.position_m,
-                    Eye::Direction(d) => d,
-                };
-                let i_cd = lamp.intensity_toward_cd(toward_eye);
-                (
-                    lens.luminance_cd_m2(i_cd, n.dot(to_eye)),
-                    self.lamp_rgb[lens.lamp],
-                )
-            }
+            Some(lens) if lens.lamp < self.lamps.len() => (
+                lens.luminance_cd_m2(lens_cd[mat_id], n.dot(to_eye)),
+                self.lamp_rgb[lens.lamp],
+            ),
             _ => (0.0, [0.0; 3]),
         };
         let mut l_sum = emitted + lens_l + ambient_l;
@@ -406,12 +418,12 @@ impl PreparedScene {
             _ => None,
         };
         // Lamp lenses are evaluated toward the camera's eye, once per frame (`LampLens`).
-        let eye = match view.projection {
+        let lens_cd = self.lens_intensities_cd(match view.projection {
             scene::Projection::Perspective { .. } => Eye::Point(view.eye_m()),
             scene::Projection::Orthographic { .. } => {
                 Eye::Direction(-view.ray(w as f64 / 2.0, h as f64 / 2.0).1)
             }
-        };
+        });
         let rows_done = AtomicUsize::new(0);
         let shadow_rays = AtomicUsize::new(0);
         // Per row: (L, E, rgb, per-lamp L, per-lamp E).
@@ -441,7 +453,7 @@ impl PreparedScene {
                         dir,
                         opts.shadows,
                         hidden_vehicle,
-                        eye,
+                        &lens_cd,
                         lamp_out.as_mut(),
                     );
                     shadows += s.shadow_rays as usize;
