@@ -58,14 +58,7 @@ fn check(
     r.set_lamps(&lamps).unwrap();
     let img = r.render_and_read().unwrap();
     let mut pairs = Vec::new();
-    for i in 0..img.illuminance_lx.len() {
-        let p = img.position_m[i];
-        if p[0].is_nan() {
-            continue;
-        }
-        let p = DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64);
-        let n = img.normal[i];
-        let n = DVec3::new(n[0] as f64, n[1] as f64, n[2] as f64);
+    for (i, p, n) in surface_pixels(&img) {
         let e = cpu_e(profiles, &lamps, p, n);
         if e >= 1.0 {
             pairs.push((img.illuminance_lx[i] as f64, e));

@@ -131,18 +131,8 @@ impl Case {
         img: &render_gpu::FrameImages,
     ) -> Comparison {
         let mut c = Comparison::default();
-        for i in 0..img.illuminance_lx.len() {
-            let p = img.position_m[i];
-            if p[0].is_nan() {
-                continue;
-            }
-            let nn = img.normal[i];
-            let (e, edge) = self.cpu(
-                profiles,
-                lamps,
-                DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64),
-                DVec3::new(nn[0] as f64, nn[1] as f64, nn[2] as f64),
-            );
+        for (i, p, n) in surface_pixels(img) {
+            let (e, edge) = self.cpu(profiles, lamps, p, n);
             if edge {
                 continue;
             }
@@ -312,20 +302,13 @@ fn vehicle_bodies_move_with_their_transforms() {
         r.set_vehicle_transforms(&transforms).unwrap();
         let img = r.render_and_read().unwrap();
         let (mut pairs, mut on_box) = (Vec::new(), [0usize; 3]);
-        for i in 0..img.illuminance_lx.len() {
-            let p = img.position_m[i];
-            if p[0].is_nan() {
-                continue;
-            }
-            let p = DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64);
+        for (i, p, n) in surface_pixels(&img) {
             for (k, (a, b)) in case.boxes.iter().enumerate() {
                 let g = DVec3::splat(0.01);
                 if p.cmpge(*a - g).all() && p.cmple(*b + g).all() && p.z > 0.05 {
                     on_box[k] += 1;
                 }
             }
-            let nn = img.normal[i];
-            let n = DVec3::new(nn[0] as f64, nn[1] as f64, nn[2] as f64);
             let (e, edge) = case.cpu(&profiles, &lamps, p, n);
             if !edge && e >= 1.0 {
                 pairs.push((img.illuminance_lx[i] as f64, e));

@@ -90,14 +90,7 @@ fn every_preset_matches_the_rust_model() {
         let l = &lamps[0];
         let pos = l.world_from_lamp.translation;
         let mut errs = Vec::new();
-        for i in 0..img.luminance.len() {
-            let p = img.position_m[i];
-            if p[0].is_nan() {
-                continue;
-            }
-            let p = DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64);
-            let nn = img.normal[i];
-            let n = DVec3::new(nn[0] as f64, nn[1] as f64, nn[2] as f64);
+        for (i, p, n) in surface_pixels(&img) {
             let v = p - pos;
             let e_perp = profiles[0].intensity_cd(l.world_from_lamp.matrix3.inverse() * v)
                 / v.length_squared();
@@ -161,14 +154,7 @@ fn a_lamp_lens_matches_lamp_lens_per_pixel() {
         * setup.profiles[0].intensity_cd(l.world_from_lamp.matrix3.inverse() * (setup.eye - pos));
     assert!(i_cd > 500.0, "s·I toward the eye {i_cd} cd");
     let (mut errs, mut clamped) = (Vec::new(), 0);
-    for i in 0..img.luminance.len() {
-        let p = img.position_m[i];
-        if p[0].is_nan() {
-            continue;
-        }
-        let p = DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64);
-        let nn = img.normal[i];
-        let n = DVec3::new(nn[0] as f64, nn[1] as f64, nn[2] as f64);
+    for (i, p, n) in surface_pixels(&img) {
         let cos_view = n.dot((setup.eye - p).normalize());
         clamped += usize::from(cos_view < scene::material::LENS_COS_VIEW_MIN);
         let want = lens.luminance_cd_m2(i_cd, cos_view);

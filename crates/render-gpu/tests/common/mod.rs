@@ -163,3 +163,14 @@ pub fn rel_stats(pairs: &[(f64, f64)]) -> (f64, f64, usize) {
     let q = |p: f64| r[((r.len() - 1) as f64 * p).round() as usize];
     (q(0.5), q(0.99), r.len())
 }
+
+/// The surface pixels of a read-back frame (background pixels have a NaN position): pixel index,
+/// world position (m) and the normal, both as f64.
+pub fn surface_pixels(
+    img: &render_gpu::FrameImages,
+) -> impl Iterator<Item = (usize, DVec3, DVec3)> + '_ {
+    let f = |v: [f32; 3]| DVec3::new(v[0] as f64, v[1] as f64, v[2] as f64);
+    (0..img.position_m.len())
+        .filter(|&i| !img.position_m[i][0].is_nan())
+        .map(move |i| (i, f(img.position_m[i]), f(img.normal[i])))
+}
