@@ -13,6 +13,7 @@
 
 #![forbid(unsafe_code)]
 
+pub mod adaptive;
 pub mod distribution;
 pub mod error;
 mod expand;
@@ -23,6 +24,7 @@ pub mod illuminance;
 pub mod ldt;
 mod lex;
 mod load;
+pub mod lux_meter;
 pub mod resample;
 pub mod rotation;
 pub mod sample;

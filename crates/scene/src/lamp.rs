@@ -19,6 +19,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use glam::{DMat3, DMat4, DVec3};
+use photometry::adaptive::{AdaptiveError, AdaptiveModel, AdaptiveSampler, AdaptiveState};
 use photometry::{IntensityDistribution, TiltTable};
 use serde::{Deserialize, Serialize};
 
@@ -140,6 +141,16 @@ pub struct LampInstance {
     photometric_from_world: DMat4,
     /// Derived from `tilt` and `world_from_lamp`.
     tilt_factor: f64,
+    /// A matrix or pixel module and its current command (None: a plain lamp, whose light is
+    /// `distribution`). For an adaptive lamp `distribution` is the module fully on.
+    adaptive: Option<Adaptive>,
+}
+
+/// An adaptive lamp's model (with its samplers) and the state it is commanded to.
+#[derive(Clone, Debug)]
+pub struct Adaptive {
+    pub sampler: Arc<AdaptiveSampler>,
+    pub state: AdaptiveState,
 }
 
 impl LampInstance {
@@ -176,9 +187,41 @@ impl LampInstance {
             color,
             dim: 1.0,
             on: true,
+            adaptive: None,
         };
         lamp.update_world(world_from_parent);
         lamp
+    }
+
+    /// The same lamp made adaptive: `model` fully on (every segment at 1, every pixel clear).
+    /// `distribution` stays what the caller gave (the module fully on, for analyses that read a
+    /// plain distribution).
+    pub fn with_adaptive(mut self, model: AdaptiveModel) -> Self {
+        let state = model.full_state();
+        self.adaptive = Some(Adaptive {
+            sampler: Arc::new(model.sampler()),
+            state,
+        });
+        self
+    }
+
+    /// The matrix or pixel module and its command, None for a plain lamp.
+    pub fn adaptive(&self) -> Option<&Adaptive> {
+        self.adaptive.as_ref()
+    }
+
+    /// Commands an adaptive lamp ([`crate::Scene::set_lamp_adaptive_state`]); refused when the
+    /// lamp is plain or the state does not fit its model.
+    pub(crate) fn set_adaptive_state(&mut self, state: AdaptiveState) -> Result<(), AdaptiveError> {
+        let Some(a) = self.adaptive.as_mut() else {
+            return Err(AdaptiveError::WrongControl {
+                expected: "nothing (a plain lamp)",
+                found: "an adaptive command",
+            });
+        };
+        a.sampler.model().check_state(&state)?;
+        a.state = state;
+        Ok(())
     }
 
     /// The same lamp with its file's tilt table (loader).
@@ -262,7 +305,15 @@ impl LampInstance {
     /// Bilinear in the file's grid (`photometry::sample`); use a prepared sampler in hot loops.
     pub fn intensity_cd(&self, dir_world: DVec3) -> f64 {
         let d = self.photometric_from_world.transform_vector3(dir_world);
-        self.intensity_scale() * self.distribution.intensity_cd(d)
+        let scale = self.intensity_scale();
+        if scale == 0.0 {
+            return 0.0;
+        }
+        scale
+            * match &self.adaptive {
+                Some(a) => a.sampler.intensity_cd(&a.state, d),
+                None => self.distribution.intensity_cd(d),
+            }
     }
 
     /// Recomputes `world_from_lamp`, `photometric_from_world` and the tilt factor from

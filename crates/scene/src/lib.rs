@@ -34,7 +34,7 @@ use std::path::PathBuf;
 use glam::DVec3;
 
 pub use error::{ImportError, InvalidValue, Location, SceneError, UnknownName};
-pub use lamp::{FrameMapping, LampColor, LampId, LampInstance, PhotometricFrame};
+pub use lamp::{Adaptive, FrameMapping, LampColor, LampId, LampInstance, PhotometricFrame};
 pub use load::{load, load_str};
 pub use material::{LampLens, Material, MaterialId, MaterialKind, ShadingGeometry};
 pub use mesh::Mesh;
@@ -168,6 +168,22 @@ impl Scene {
             .and_then(|v| self.vehicles.get(v))
             .map_or(glam::DMat4::IDENTITY, |v| v.world_from_vehicle);
         self.lamps[lamp].set_aim(aim, &world_from_parent);
+    }
+
+    /// Commands adaptive lamp `lamp` (segment levels or a pixel image); refused for a plain lamp,
+    /// an out-of-range id, or a state that does not fit the lamp's model.
+    pub fn set_lamp_adaptive_state(
+        &mut self,
+        lamp: LampId,
+        state: photometry::adaptive::AdaptiveState,
+    ) -> Result<(), photometry::adaptive::AdaptiveError> {
+        match self.lamps.get_mut(lamp) {
+            Some(l) => l.set_adaptive_state(state),
+            None => Err(photometry::adaptive::AdaptiveError::WrongControl {
+                expected: "a lamp of the scene",
+                found: "a lamp id past the last lamp",
+            }),
+        }
     }
 
     /// Sets lamp `lamp`'s colour (and its working-space RGB). Out-of-range ids are ignored.
