@@ -83,10 +83,10 @@ pub struct Args {
     pub json: bool,
 }
 
-/// `world_from_lamp = T(pos) · Rz(yaw) · Ry(pitch) · Rx(roll)`, angles in degrees (module doc).
+/// `world_from_lamp = T(pos) · Rz(yaw) · Ry(pitch) · Rx(roll)`, angles in degrees (module doc;
+/// `photometry::lux_meter::world_from_lamp_deg`).
 pub fn world_from_lamp(pos_m: DVec3, yaw_deg: f64, pitch_deg: f64, roll_deg: f64) -> DAffine3 {
-    let r = photometry::rotation::Euler::from_deg(yaw_deg, pitch_deg, roll_deg).to_rotation();
-    DAffine3::from_mat3_translation(r, pos_m)
+    photometry::lux_meter::world_from_lamp_deg(pos_m, [yaw_deg, pitch_deg, roll_deg])
 }
 
 /// `v` as a lux meter shows it: 4 significant digits for 0.001 ≤ |v| < 1000 (trailing zeros
@@ -108,21 +108,16 @@ fn four_digits(v: f64) -> String {
     }
 }
 
-/// Illuminance with the checks a user boundary needs (point on the lamp, zero normal); the
-/// error says what is wrong, the caller says where.
+/// Illuminance of a lamp without tilt data, with the checks a user boundary needs (the
+/// meter's, `photometry::lux_meter`).
+#[cfg(test)]
 fn lux_at(
     sampler: &photometry::sample::Sampler,
     world_from_lamp: &DAffine3,
     point: DVec3,
     normal: DVec3,
 ) -> Result<f64, &'static str> {
-    if normal.length_squared() == 0.0 {
-        return Err("the normal is the zero vector");
-    }
-    if (point - world_from_lamp.translation).length_squared() == 0.0 {
-        return Err("the point coincides with the lamp position (r = 0)");
-    }
-    Ok(sampler.illuminance_lx(world_from_lamp, point, normal))
+    photometry::lux_meter::LuxMeter::new(sampler, None, *world_from_lamp).lux_at(point, normal)
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
@@ -143,9 +138,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     let lamp = photometry::load_file(&args.file)?;
     let sampler = lamp.distribution.sampler();
-    let tilt_factor = lamp.tilt.as_ref().map_or(1.0, |t| {
-        t.multiplier_at(photometry::tilt::tilt_deg_from_up(xf.matrix3 * DVec3::Z))
-    });
+    let meter = photometry::lux_meter::LuxMeter::new(&sampler, lamp.tilt.as_ref(), xf);
+    let tilt_factor = meter.tilt_factor();
     match table {
         None => {
             let (Some(at), Some(normal)) = (&args.at, &args.normal) else {
@@ -153,8 +147,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             };
             let p = DVec3::from_array(parse_floats::<3>(at, "--at")?);
             let n = DVec3::from_array(parse_floats::<3>(normal, "--normal")?);
-            let e = tilt_factor
-                * lux_at(&sampler, &xf, p, n).map_err(|e| anyhow::anyhow!("--at/--normal: {e}"))?;
+            let e = meter
+                .lux_at(p, n)
+                .map_err(|e| anyhow::anyhow!("--at/--normal: {e}"))?;
             if args.json {
                 println!(
                     "{}",
@@ -170,7 +165,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             let lux: Vec<Result<f64, &'static str>> = table
                 .rows
                 .par_iter()
-                .map(|row| lux_at(&sampler, &xf, row.point, row.normal).map(|e| tilt_factor * e))
+                .map(|row| meter.lux_at(row.point, row.normal))
                 .collect();
             if let Some((row, e)) = table
                 .rows
