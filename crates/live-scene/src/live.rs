@@ -124,6 +124,7 @@ impl LiveScene {
                 rgb: l.rgb(),
                 scale: l.intensity_scale(),
                 vehicle: l.vehicle.map(|v| v as u32),
+                mask: None,
             })
             .collect()
     }

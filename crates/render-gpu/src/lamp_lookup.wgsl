@@ -119,16 +119,18 @@ fn map_texels() -> vec2<f32> {
     return vec2<f32>(f32(frame.map_width), f32(frame.map_height));
 }
 
-fn intensity_map2d(layer: u32, d: vec3<f32>) -> f32 {
-    let uv = map_st_from_dir(d) * map_texels();
+// `st`: map_st_from_hv of the direction (map.rs).
+fn intensity_map2d(layer: u32, st: vec2<f32>) -> f32 {
+    let uv = st * map_texels();
     let fp = footprint(uv, i32(frame.map_width), i32(frame.map_height));
     return bilinear_quad(textureLoad(cd_maps, vec2<i32>(fp.i, fp.j), i32(layer), 0), fp.t);
 }
 
-// E1 = I/r² from the volume at lamp-frame direction d and distance r. Slices along z:
+// E1 = I/r² from the volume at map coordinates st (map_st_from_hv of the lamp-frame direction)
+// and distance r. Slices along z:
 // w = (ln r − ln r_min) / (ln r_max − ln r_min) · (slices − 1), node k at ln r_k.
-fn e_over_volume(first_slice: u32, d: vec3<f32>, r: f32) -> f32 {
-    let uv = map_st_from_dir(d) * map_texels();
+fn e_over_volume(first_slice: u32, st: vec2<f32>, r: f32) -> f32 {
+    let uv = st * map_texels();
     let slices = frame.volume_slices;
     let lr = log(r);
     if (lr < frame.ln_r_min || lr > frame.ln_r_max) {

@@ -15,6 +15,8 @@
 //! Lighting variants ([`Variant`], `light_data`, lamp_lookup.wgsl): `direct` (bilinear in the
 //! file's own grid from storage buffers; exact), `map2d` (candela maps over square-root-warped H-V
 //! angles, [`map`]), `volume3d` (I/r² over (map s, map t, ln r), bounded distance range).
+//! Adaptive lamps (matrix and pixel headlamps) multiply their profile lookup by a transmission
+//! mask over an H-V window of the photometric frame ([`mask`]), in every variant.
 //!
 //! Every record the shaders read is declared once in Rust ([`records`]) and its WGSL struct is
 //! generated ([`wgsl_layout`]); binding numbers come from one list per pass (`bindings`). The
@@ -33,6 +35,7 @@ mod geometry;
 mod light_data;
 mod lighting;
 pub mod map;
+pub mod mask;
 pub mod materials;
 pub mod pipeline_cache;
 pub mod readback;
@@ -53,6 +56,7 @@ pub use context::{GpuContext, test_context};
 pub use geometry::Triangle;
 pub use light_data::build_maps;
 pub use map::MapSpec;
+pub use mask::{GpuAdaptive, MaskShape};
 pub use materials::GpuMaterial;
 pub use records::MAX_MOVING_VEHICLES;
 pub use renderer::{LampState, MemoryReport, Renderer};

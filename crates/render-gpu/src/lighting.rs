@@ -4,7 +4,7 @@
 //!
 //! Every per-frame constant choice is a pipeline constant — display mode, tone curve, transfer
 //! function, false-colour scale and map, shadows on/off, which material terms any material of the
-//! scene uses, the lamp group — so branches not taken are compiled out (a software rasteriser runs
+//! scene uses, which kinds of lamp mask any lamp has (`mask`), the lamp group — so branches not taken are compiled out (a software rasteriser runs
 //! both sides of every branch). One pipeline pair per display setting and lamp group, created when
 //! first used.
 
@@ -12,6 +12,7 @@ use std::collections::HashMap;
 
 use crate::bindings::{self, Binding};
 use crate::light_data::LightData;
+use crate::mask::MaskData;
 use crate::materials::GpuMaterial;
 use crate::records::{FrameGpu, LampGpu};
 use crate::shaders::{self, LampBinding};
@@ -30,11 +31,14 @@ pub(crate) struct FixedSpecialisation {
     specular: bool,
     retro: bool,
     g_beta: bool,
+    /// Bit k set when some lamp has a mask of kind k (mask.wgsl `MASK_KINDS`).
+    mask_kinds: u32,
 }
 
 impl FixedSpecialisation {
-    pub fn new(cfg: &RenderConfig, materials: &[GpuMaterial]) -> Self {
+    pub fn new(cfg: &RenderConfig, materials: &[GpuMaterial], mask_kinds: u32) -> Self {
         Self {
+            mask_kinds,
             variant: cfg.variant.index(),
             shadows: cfg.shadows,
             specular: materials.iter().any(|m| m.gloss_f0 > 0.0),
@@ -123,6 +127,7 @@ impl LightingPipelines {
             ("MAT_SPECULAR", flag(fixed.specular)),
             ("MAT_RETRO", flag(fixed.retro)),
             ("MAT_GBETA", flag(fixed.g_beta)),
+            ("MASK_KINDS", fixed.mask_kinds as f64),
             ("LAMP_GROUP", lamp_group as f64),
             ("DISPLAY_MODE", display.mode as f64),
             (
@@ -249,6 +254,7 @@ pub(crate) fn bindings(lamps: LampBinding) -> Vec<Binding> {
         ),
     ];
     b.extend(LightData::bindings());
+    b.extend(MaskData::bindings());
     b
 }
 
@@ -274,6 +280,7 @@ pub(crate) struct LightingInputs<'a> {
     pub targets: &'a Targets,
     pub shadows: &'a ShadowPass,
     pub light_data: &'a LightData,
+    pub masks: &'a MaskData,
 }
 
 impl LightingPass {
@@ -331,6 +338,7 @@ impl LightingPass {
             wgpu::BindingResource::Sampler(&inputs.shadows.sampler),
         ];
         resources.extend(inputs.light_data.resources());
+        resources.extend(inputs.masks.resources());
         let bind_group = bindings::group(device, "lighting", &bgl, &resources);
         let module = shaders::module(
             device,
@@ -341,7 +349,7 @@ impl LightingPass {
             module,
             layout: shaders::pipeline_layout(device, &bgl),
             bind_group,
-            fixed: FixedSpecialisation::new(cfg, records),
+            fixed: FixedSpecialisation::new(cfg, records, inputs.masks.kinds),
             pipelines: HashMap::new(),
             frame,
             lamps,

@@ -9,7 +9,7 @@
 // tests hold the two together.
 //
 // The intensity lookup I(d) is chosen by the pipeline constant VARIANT (lamp_lookup.wgsl):
-//   0 = direct, 1 = map2d, 2 = volume3d. Records and bindings are generated (records.rs,
+//   0 = direct, 1 = map2d, 2 = volume3d; an adaptive lamp's mask multiplies it (mask.wgsl). Records and bindings are generated (records.rs,
 // lighting.rs); the lamps are a uniform array when they fit, else a storage array.
 
 override VARIANT: u32 = 0u;
@@ -118,13 +118,22 @@ fn fs_lighting(@builtin(position) frag: vec4<f32>) -> FsOut {
             }
             // lamp-frame direction, not normalised: every lookup below is scale-invariant (atan2 only)
             let d = (lamp.lamp_from_world * vec4<f32>(v, 0.0)).xyz;
+            // automotive H-V angles (degrees): the maps' parameter and the masks' (mask.wgsl)
+            var hv = vec2<f32>(0.0);
+            if (VARIANT != 0u || MASK_KINDS != 0u) {
+                hv = map_hv_from_dir(d);
+            }
             var e1: f32; // I / r², lux at normal incidence
             if (VARIANT == 0u) {
                 e1 = intensity_direct(lamp.profile, d) / r2;
             } else if (VARIANT == 1u) {
-                e1 = intensity_map2d(lamp.profile, d) / r2;
+                e1 = intensity_map2d(lamp.profile, map_st_from_hv(hv)) / r2;
             } else {
-                e1 = e_over_volume(lamp.volume_first_slice, d, r);
+                e1 = e_over_volume(lamp.volume_first_slice, map_st_from_hv(hv), r);
+            }
+            // an adaptive lamp: its profile times its mask's transmission
+            if (MASK_KINDS != 0u && lamp.mask_kind != MASK_NONE) {
+                e1 = e1 * mask_transmission(lamp, hv);
             }
             if (e1 <= 0.0) {
                 continue;

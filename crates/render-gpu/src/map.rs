@@ -24,7 +24,9 @@
 pub use photometry::resample::MapSpec;
 
 /// The WGSL function `map_st_from_dir(d) -> vec2<f32>`, the port of [`MapSpec::st_from_dir`]
-/// (the warp constants are inlined; the texture size comes from the frame uniform).
+/// (the warp constants are inlined; the texture size comes from the frame uniform), and its two
+/// halves `map_hv_from_dir(d)` (H, V in degrees) and `map_st_from_hv(hv)`, so that a lamp mask
+/// (`mask`) reuses the angles of the map lookup.
 pub fn wgsl(spec: &MapSpec) -> String {
     format!(
         "// photometry::resample::MapSpec::st_from_dir: square-root-warped H-V angles, in [0, 1].\n\
@@ -32,12 +34,15 @@ pub fn wgsl(spec: &MapSpec) -> String {
          const MAP_SQRT_H0: f32 = {sh0:?};\nconst MAP_SQRT_V0: f32 = {sv0:?};\n\
          const MAP_H_NORM: f32 = {hn:?};\nconst MAP_V_NORM: f32 = {vn:?};\n\
          fn map_warp(x: f32, x0: f32, sqrt_x0: f32) -> f32 {{ return sign(x) * (sqrt(abs(x) + x0) - sqrt_x0); }}\n\
+         // automotive (H, V) in degrees of a lamp-frame direction (any length)\n\
+         fn map_hv_from_dir(d: vec3<f32>) -> vec2<f32> {{\n\
+         \x20   return vec2<f32>(atan2(-d.y, d.x), atan2(d.z, sqrt(d.x * d.x + d.y * d.y))) * DEG;\n}}\n\
+         fn map_st_from_hv(hv: vec2<f32>) -> vec2<f32> {{\n\
+         \x20   let s = (map_warp(hv.x, MAP_H0, MAP_SQRT_H0) / MAP_H_NORM + 1.0) * 0.5;\n\
+         \x20   let t = (1.0 - map_warp(hv.y, MAP_V0, MAP_SQRT_V0) / MAP_V_NORM) * 0.5;\n\
+         \x20   return vec2<f32>(s, t);\n}}\n\
          fn map_st_from_dir(d: vec3<f32>) -> vec2<f32> {{\n\
-         \x20   let h = atan2(-d.y, d.x) * DEG;\n\
-         \x20   let v = atan2(d.z, sqrt(d.x * d.x + d.y * d.y)) * DEG;\n\
-         \x20   let s = (map_warp(h, MAP_H0, MAP_SQRT_H0) / MAP_H_NORM + 1.0) * 0.5;\n\
-         \x20   let t = (1.0 - map_warp(v, MAP_V0, MAP_SQRT_V0) / MAP_V_NORM) * 0.5;\n\
-         \x20   return vec2<f32>(s, t);\n}}\n",
+         \x20   return map_st_from_hv(map_hv_from_dir(d));\n}}\n",
         h0 = spec.h0_deg as f32,
         v0 = spec.v0_deg as f32,
         sh0 = spec.h0_deg.sqrt() as f32,

@@ -16,6 +16,15 @@ pub(crate) fn f32_matrix(m: glam::DMat4) -> [[f32; 4]; 4] {
 /// "None" in an index field (no hidden vehicle, no shadow layer).
 pub const NO_INDEX: u32 = u32::MAX;
 
+/// [`LampGpu::mask_kind`]: no mask (a plain lamp).
+pub const MASK_NONE: u32 = 0;
+/// A pixel image, the pixel a direction falls in (`photometry::adaptive::PixelFilter::Nearest`).
+pub const MASK_NEAREST: u32 = 1;
+/// A pixel image, bilinear between pixel centres (`PixelFilter::Bilinear`).
+pub const MASK_BILINEAR: u32 = 2;
+/// Piecewise constant over rectilinear cells (segment windows of one file, `mask`).
+pub const MASK_CELLS: u32 = 3;
+
 /// Vehicles whose bodies can move after the renderer is built
 /// ([`crate::Renderer::set_vehicle_transforms`]); the triangles of vehicles with a higher index
 /// stay where they were built. 64 transforms fill 4 KiB of uniform buffer, read by the G-buffer
@@ -82,7 +91,22 @@ gpu_record! {
         shadow_layer: u32,
         /// First ln r slice of the lamp's profile in the volume (volume3d).
         volume_first_slice: u32,
+        /// The lamp's transmission mask (`mask`): [`MASK_NONE`], [`MASK_NEAREST`],
+        /// [`MASK_BILINEAR`] or [`MASK_CELLS`].
+        mask_kind: u32,
+        /// Values of the mask in its layer of the mask array (pixels or cells), columns × rows.
+        mask_size: [u32; 2],
+        /// Layer of the mask array holding the lamp's mask values.
+        mask_layer: u32,
         _pad: u32,
+        /// The mask's H-V window in the photometric frame, degrees: H min, H max, V min, V max
+        /// (half-open, `photometry::adaptive::HvWindow`); 0 outside it.
+        mask_window_deg: [f32; 4],
+        /// Cells only: the H edges in the mask grid buffer (offset, count) and their bin table
+        /// (offset, bins), as `light_data::angle_bins`.
+        mask_h_grid: [u32; 4],
+        /// Cells only: the same for the V edges.
+        mask_v_grid: [u32; 4],
     }
 }
 
@@ -190,6 +214,10 @@ pub fn wgsl_constants() -> Vec<WgslConst> {
     vec![
         WgslConst::U32("NO_INDEX", NO_INDEX),
         WgslConst::U32("MAX_MOVING_VEHICLES", MAX_MOVING_VEHICLES as u32),
+        WgslConst::U32("MASK_NONE", MASK_NONE),
+        WgslConst::U32("MASK_NEAREST", MASK_NEAREST),
+        WgslConst::U32("MASK_BILINEAR", MASK_BILINEAR),
+        WgslConst::U32("MASK_CELLS", MASK_CELLS),
         WgslConst::F32("PI", std::f32::consts::PI),
         WgslConst::F32("DEG", 180.0 / std::f32::consts::PI),
         WgslConst::F32("RETRO_COS_VIEW_MIN", material::RETRO_COS_VIEW_MIN as f32),

@@ -11,6 +11,7 @@ use crate::gbuffer::GBufferPass;
 use crate::geometry::{Geometry, Triangle};
 use crate::light_data::LightData;
 use crate::lighting::{LightingInputs, LightingPass};
+use crate::mask::{MaskData, MaskShape};
 use crate::materials::GpuMaterial;
 use crate::records::{MAX_MOVING_VEHICLES, VehicleMovesGpu, f32_matrix};
 use crate::shadow_pass::ShadowPass;
@@ -33,12 +34,16 @@ pub struct LampState {
     /// Vehicle carrying the lamp: its triangles never shadow it (render-cpu's rule: the
     /// photometric centre sits inside the body, behind the lens).
     pub vehicle: Option<u32>,
+    /// An adaptive lamp's mask: index into the masks given to [`Renderer::with_masks`] (its
+    /// values are set by [`Renderer::set_adaptive_state`]); None for a plain lamp.
+    pub mask: Option<usize>,
 }
 
 /// GPU memory the renderer allocated, by purpose (bytes).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct MemoryReport {
-    /// Lamp photometry in the form the variant reads (grid buffers, candela maps or volume).
+    /// Lamp photometry in the form the variant reads (grid buffers, candela maps or volume),
+    /// and the adaptive lamps' masks.
     pub light_data: u64,
     pub shadow_maps: u64,
     /// G-buffer, depth and output targets.
@@ -76,6 +81,7 @@ pub struct Renderer {
     pub(crate) shadow: ShadowPass,
     pub(crate) gbuffer: GBufferPass,
     pub(crate) lighting: LightingPass,
+    pub(crate) masks: MaskData,
     targets: Targets,
     lamp_binding: shaders::LampBinding,
     lamp_count: usize,
@@ -105,6 +111,21 @@ impl Renderer {
         triangles: &[Triangle],
         materials: &[GpuMaterial],
         profiles: &[IntensityDistribution],
+        lamp_count: usize,
+    ) -> Result<Self, GpuError> {
+        Self::with_masks(ctx, cfg, triangles, materials, profiles, &[], lamp_count)
+    }
+
+    /// [`Renderer::new`] with the masks of adaptive lamps (`crate::mask`): a lamp whose
+    /// [`LampState::mask`] is `Some(k)` has its profile multiplied by mask `k`, whose values
+    /// every mask starts at 0 (dark) until [`Renderer::set_adaptive_state`] sets them.
+    pub fn with_masks(
+        ctx: &GpuContext,
+        cfg: RenderConfig,
+        triangles: &[Triangle],
+        materials: &[GpuMaterial],
+        profiles: &[IntensityDistribution],
+        masks: &[MaskShape],
         lamp_count: usize,
     ) -> Result<Self, GpuError> {
         if cfg.width == 0 || cfg.height == 0 {
@@ -159,6 +180,12 @@ impl Renderer {
             profiles,
             ctx.limits.max_texture_dimension_3d,
         )?;
+        let masks = MaskData::new(
+            &device,
+            masks,
+            max_side,
+            ctx.limits.max_texture_array_layers,
+        )?;
         let cache = ctx.pipelines();
         let shadow = ShadowPass::new(&device, &cfg, lamp_slots, &vehicles, cache);
         let targets = Targets::new(&device, cfg.width, cfg.height);
@@ -173,6 +200,7 @@ impl Renderer {
                 targets: &targets,
                 shadows: &shadow,
                 light_data: &light_data,
+                masks: &masks,
             },
             cache,
         );
@@ -191,7 +219,7 @@ impl Renderer {
             return Err(GpuError::Device(format!("creating the renderer: {e}")));
         }
         let memory = MemoryReport {
-            light_data: light_data.bytes,
+            light_data: light_data.bytes + masks.bytes,
             shadow_maps: shadow.bytes,
             targets: targets.bytes,
             geometry: geometry.bytes,
@@ -205,6 +233,7 @@ impl Renderer {
             shadow,
             gbuffer,
             lighting,
+            masks,
             targets,
             lamp_binding,
             lamp_count,
@@ -327,8 +356,25 @@ impl Renderer {
                 l.profile, self.profile_count
             )));
         }
+        let masks = self.masks.slots.len();
+        if let Some(k) = lamps.iter().filter_map(|l| l.mask).find(|&k| k >= masks) {
+            return Err(GpuError::Config(format!(
+                "lamp mask index {k} out of range ({masks} masks)"
+            )));
+        }
         self.lamps = lamps.to_vec();
         Ok(())
+    }
+
+    /// Commands adaptive lamp mask `mask` (segment levels or a pixel image, checked against
+    /// the mask's shape): one texture write of its values at the next frame, none when `state`
+    /// is the state set last (the same pixel image, equal levels). No resource is rebuilt.
+    pub fn set_adaptive_state(
+        &mut self,
+        mask: usize,
+        state: &photometry::adaptive::AdaptiveState,
+    ) -> Result<(), GpuError> {
+        self.masks.set_state(&self.queue, mask, state)
     }
 
     /// Encodes and submits one frame (shadow maps, G-buffer, lighting + display).

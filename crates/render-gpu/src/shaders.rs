@@ -15,6 +15,7 @@ pub const LIGHTING_WGSL: &str = include_str!("lighting.wgsl");
 pub const MATERIALS_WGSL: &str = include_str!("materials.wgsl");
 pub const FULLSCREEN_WGSL: &str = include_str!("fullscreen.wgsl");
 pub const CEILING_WGSL: &str = include_str!("ceiling.wgsl");
+pub const MASK_WGSL: &str = include_str!("mask.wgsl");
 
 /// For shader development: with `NIGHTDRIVE_WGSL_DIR` set (for example to this crate's `src`),
 /// the files are read from that folder at run time instead of the copies compiled in.
@@ -92,7 +93,8 @@ impl LampBinding {
     }
 }
 
-/// The lighting module: the lamp lookup (with the map parameterisation of `map`), shadow
+/// The lighting module: the lamp lookup (with the map parameterisation of `map`), lamp masks,
+/// shadow
 /// lookup, material port, display mapping (colorimetry), the pass and the full-screen triangle.
 /// The variant is a pipeline constant (`VARIANT`).
 pub fn lighting_source(map: &MapSpec, lamps: LampBinding) -> String {
@@ -101,6 +103,7 @@ pub fn lighting_source(map: &MapSpec, lamps: LampBinding) -> String {
         bindings::wgsl(&crate::lighting::bindings(lamps)),
         crate::map::wgsl(map),
         source("lamp_lookup.wgsl", LAMP_LOOKUP_WGSL),
+        source("mask.wgsl", MASK_WGSL),
         source("shadow_lookup.wgsl", SHADOW_LOOKUP_WGSL),
         source("materials.wgsl", MATERIALS_WGSL),
         colorimetry::display::DISPLAY_WGSL.to_string(),
@@ -205,6 +208,7 @@ mod tests {
             SHADOW_PASS_WGSL,
             SHADOW_LOOKUP_WGSL,
             LAMP_LOOKUP_WGSL,
+            MASK_WGSL,
             LIGHTING_WGSL,
             MATERIALS_WGSL,
             CEILING_WGSL,
@@ -230,6 +234,7 @@ mod tests {
             SHADOW_PASS_WGSL,
             SHADOW_LOOKUP_WGSL,
             LAMP_LOOKUP_WGSL,
+            MASK_WGSL,
             LIGHTING_WGSL,
             MATERIALS_WGSL,
         ]

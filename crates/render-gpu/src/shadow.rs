@@ -243,6 +243,7 @@ mod tests {
             rgb: [1.0; 3],
             scale: 1.0,
             vehicle,
+            mask: None,
         }
     }
 

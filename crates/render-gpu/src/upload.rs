@@ -1,11 +1,14 @@
 //! The per-frame upload: camera, frame constants, the lit lamps grouped by shadow cluster with
-//! their cluster's shadow view, and the lamp-lens materials' emission toward the eye.
+//! their cluster's shadow view with their masks (adaptive lamps, `mask`), and the lamp-lens
+//! materials' emission toward the eye.
 
 use bytemuck::Zeroable;
 use glam::DMat4;
 
 use crate::materials::GpuMaterial;
-use crate::records::{FrameGpu, LampGpu, NO_INDEX, SHADOW_VIEW_STRIDE, ShadowViewGpu, f32_matrix};
+use crate::records::{
+    FrameGpu, LampGpu, MASK_NONE, NO_INDEX, SHADOW_VIEW_STRIDE, ShadowViewGpu, f32_matrix,
+};
 use crate::{DisplaySettings, GpuError, Renderer, shadow};
 
 /// A lamp-lens material (`GpuMaterial::lens`): each frame its `lens_intensity_cd` becomes
@@ -68,6 +71,7 @@ impl Renderer {
             let offset_per_m = 1.5 * shadow::texel_tan(c.extent, res);
             for &i in &c.members {
                 let l = &self.lamps[i];
+                let mask = l.mask.map(|k| &self.masks.slots[k]);
                 let p = l.world_from_lamp.translation;
                 lamp_data.push(LampGpu {
                     lamp_from_world: f32_matrix(DMat4::from(l.world_from_lamp).inverse()),
@@ -79,7 +83,14 @@ impl Renderer {
                     profile: l.profile as u32,
                     shadow_layer: k as u32,
                     volume_first_slice: l.profile as u32 * slices,
+                    mask_kind: mask.map_or(MASK_NONE, |m| m.shape.kind()),
+                    mask_size: mask.map_or([0; 2], |m| m.shape.size()),
+                    mask_layer: l.mask.unwrap_or(0) as u32,
                     _pad: 0,
+                    mask_window_deg: mask
+                        .map_or([0.0; 4], |m| m.shape.window_deg().map(|x| x as f32)),
+                    mask_h_grid: mask.map_or([0; 4], |m| m.h_grid),
+                    mask_v_grid: mask.map_or([0; 4], |m| m.v_grid),
                 });
             }
             let view = ShadowViewGpu {
@@ -99,7 +110,15 @@ impl Renderer {
                         .toward_eye
                         .unwrap_or(cam.eye_m - l.world_from_lamp.translation);
                     let d = l.world_from_lamp.matrix3.inverse() * toward_eye;
-                    let i = self.lens_samplers[l.profile].intensity_cd(d.normalize());
+                    let mut i = self.lens_samplers[l.profile].intensity_cd(d.normalize());
+                    // an adaptive lamp's lens shows its mask toward the eye
+                    if let Some(slot) = l.mask.map(|k| &self.masks.slots[k]) {
+                        let (h, v) = photometry::frame::hv_deg_from_direction(d);
+                        i *= slot
+                            .last
+                            .as_ref()
+                            .map_or(0.0, |s| slot.shape.transmission(s, h, v));
+                    }
                     (l.scale * i, l.rgb)
                 }
                 _ => (0.0, [0.0; 3]),

@@ -139,6 +139,7 @@ pub fn lamp(pos: DVec3, yaw_deg: f64, pitch_deg: f64, profile: usize, scale: f64
         rgb: [1.0; 3],
         scale,
         vehicle: None,
+        mask: None,
     }
 }
 

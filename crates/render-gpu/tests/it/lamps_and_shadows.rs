@@ -337,7 +337,7 @@ fn vehicle_bodies_move_with_their_transforms() {
     }
 }
 
-/// More lamps than fit a uniform binding (64 KiB / 176 B ≈ 372): the lamps go to a storage
+/// More lamps than fit a uniform binding (64 KiB / 240 B ≈ 273): the lamps go to a storage
 /// buffer (`shaders::LampBinding::Storage`), with the same results as the independent evaluation.
 #[test]
 fn lamps_beyond_the_uniform_limit_use_a_storage_buffer() {

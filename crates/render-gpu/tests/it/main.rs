@@ -2,6 +2,7 @@
 //! directly, against closed forms, an independent evaluation and the material port. GPU tests use
 //! any adapter (lavapipe in CI) and skip loudly without one, unless `NIGHTDRIVE_REQUIRE_ALL=1`.
 
+mod adaptive;
 mod ceiling;
 mod common;
 mod display_specialisation;
