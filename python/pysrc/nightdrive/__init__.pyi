@@ -1,0 +1,142 @@
+"""Type stubs for nightdrive (units in names: _m metres, _deg degrees, _cd candela, _lx lux,
+_lm lumen; luminance in cd/m²)."""
+
+import os
+from typing import Any, Optional, Sequence, Union
+
+import numpy as np
+import numpy.typing as npt
+
+PathLike = Union[str, os.PathLike[str]]
+ArrayLike = npt.ArrayLike
+
+class NightdriveError(ValueError):
+    """Bad input: the CLI's message, with file:line:col where the input has a location."""
+
+class Lamp:
+    """A photometry file (IES LM-63 or EULUMDAT): the fields of ``nightdrive info``."""
+
+    @property
+    def file(self) -> str: ...
+    @property
+    def format(self) -> str: ...
+    @property
+    def version(self) -> str: ...
+    @property
+    def photometric_type(self) -> str: ...
+    @property
+    def lamps(self) -> int: ...
+    @property
+    def lumens_per_lamp(self) -> Optional[float]: ...
+    @property
+    def candela_multiplier(self) -> float: ...
+    @property
+    def ballast_factor(self) -> float: ...
+    @property
+    def vertical_angle_count(self) -> int: ...
+    @property
+    def horizontal_angle_count(self) -> int: ...
+    @property
+    def symmetry(self) -> str: ...
+    @property
+    def max_candela(self) -> float: ...
+    @property
+    def max_at(self) -> dict[str, float]: ...
+    @property
+    def keywords(self) -> list[dict[str, str]]: ...
+    @property
+    def flux_lm(self) -> float: ...
+    @property
+    def tilt(self) -> Optional[dict[str, Any]]: ...
+    @property
+    def warnings(self) -> list[str]: ...
+    @property
+    def vertical_deg(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def horizontal_deg(self) -> npt.NDArray[np.float64]: ...
+    def info(self) -> dict[str, Any]: ...
+    def sample(self, h_deg: ArrayLike, v_deg: ArrayLike) -> Any:
+        """cd at automotive H-V angles (degrees); broadcasts; scalars give a float."""
+    def sample_native(self, a_deg: ArrayLike, b_deg: ArrayLike) -> Any:
+        """cd at the file's native angles (degrees), as ``nightdrive sample``."""
+    def intensity(self, directions: ArrayLike) -> npt.NDArray[np.float64]:
+        """cd toward (..., 3) lamp-frame directions (x forward, y left, z up)."""
+    def flux(self) -> float:
+        """Luminous flux, lm."""
+
+def load(path: PathLike) -> Lamp: ...
+def info(lamp: Union[Lamp, PathLike]) -> dict[str, Any]: ...
+def lux(
+    lamp: Lamp,
+    points: ArrayLike,
+    normals: ArrayLike,
+    position: Sequence[float] = (0.0, 0.0, 0.0),
+    rotation: Sequence[float] = (0.0, 0.0, 0.0),
+) -> npt.NDArray[np.float64]:
+    """lx at N×3 points (m) with N×3 (or one) normals; lamp at ``position`` (m), rotated by
+    (yaw, pitch, roll) in degrees as ``nightdrive lux --lamp-rot``."""
+
+def check(
+    lamp: Union[PathLike, Lamp, Sequence[Union[PathLike, Lamp]]],
+    regulation: str = "r149-00-b",
+    aim: str = "as-is",
+    lht: bool = False,
+    conditions: Sequence[str] = (),
+    aim_from: Sequence[Union[PathLike, Lamp]] = (),
+) -> dict[str, Any]:
+    """The JSON of ``nightdrive check --json``."""
+
+class Scene:
+    """A scene with settable vehicle poses and lamp states."""
+
+    last_backend: Optional[str]
+    @staticmethod
+    def load(path: PathLike) -> Scene: ...
+    @property
+    def file(self) -> str: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def views(self) -> list[str]: ...
+    @property
+    def vehicles(self) -> list[str]: ...
+    @property
+    def lamps(self) -> list[str]: ...
+    @property
+    def triangle_count(self) -> int: ...
+    def pose(self, vehicle: str) -> dict[str, Any]: ...
+    def set_pose(
+        self,
+        vehicle: str,
+        position_m: Optional[Sequence[float]] = None,
+        rotation_deg: Optional[Sequence[float]] = None,
+        dynamic_pitch_deg: Optional[float] = None,
+    ) -> None: ...
+    def lamp_state(self, lamp: str) -> dict[str, Any]: ...
+    def set_lamp(
+        self,
+        lamp: str,
+        on: Optional[bool] = None,
+        dim: Optional[float] = None,
+        aim_deg: Optional[Sequence[float]] = None,
+    ) -> None: ...
+    def set_group(self, group: str, on: bool) -> int: ...
+    def render(
+        self,
+        view: Optional[str] = None,
+        quantity: str = "luminance",
+        backend: str = "auto",
+        width: Optional[int] = None,
+        height: Optional[int] = None,
+        shadows: bool = True,
+    ) -> npt.NDArray[np.float32]:
+        """(height, width) float32: cd/m² ("luminance") or lx ("illuminance")."""
+    def grid(
+        self,
+        origin_m: Sequence[float],
+        u_m: Sequence[float],
+        v_m: Sequence[float],
+        nu: int,
+        nv: int,
+    ) -> npt.NDArray[np.float64]:
+        """(nv, nu) float64 illuminance in lx on a plane's grid of nodes."""
