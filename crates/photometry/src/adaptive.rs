@@ -349,14 +349,27 @@ impl AdaptiveModel {
         }
     }
 
-    /// A prepared evaluator (bilinear samplers of every distribution) for hot loops.
+    /// A prepared evaluator (bilinear samplers of every distribution) for hot loops. Segments
+    /// that share one distribution (windows of one file) share one sampler.
     pub fn sampler(&self) -> AdaptiveSampler {
         let samplers = match self {
-            AdaptiveModel::Segmented(s) => s.iter().map(|g| g.distribution.sampler()).collect(),
+            AdaptiveModel::Segmented(s) => {
+                let mut out: Vec<Arc<Sampler>> = Vec::with_capacity(s.len());
+                for (k, g) in s.iter().enumerate() {
+                    let shared = s[..k]
+                        .iter()
+                        .position(|e| Arc::ptr_eq(&e.distribution, &g.distribution));
+                    out.push(match shared {
+                        Some(j) => out[j].clone(),
+                        None => Arc::new(g.distribution.sampler()),
+                    });
+                }
+                out
+            }
             AdaptiveModel::Pixel {
                 base: PixelBase::Distribution(d),
                 ..
-            } => vec![d.sampler()],
+            } => vec![Arc::new(d.sampler())],
             AdaptiveModel::Pixel { .. } => Vec::new(),
         };
         AdaptiveSampler {
@@ -401,7 +414,7 @@ impl AdaptiveModel {
 #[derive(Clone, Debug)]
 pub struct AdaptiveSampler {
     model: AdaptiveModel,
-    samplers: Vec<Sampler>,
+    samplers: Vec<Arc<Sampler>>,
 }
 
 impl AdaptiveSampler {

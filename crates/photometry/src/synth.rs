@@ -30,6 +30,8 @@
 
 use crate::{IntensityDistribution, PhotometricType, Symmetry};
 
+pub mod matrix;
+
 /// tan 15°, the slope of the rising shoulder.
 const TAN_15: f64 = 0.267_949_192_431_122_7;
 

@@ -85,3 +85,144 @@ impl PreparedScene {
             .collect()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use std::path::PathBuf;
+
+    use photometry::adaptive::{AdaptiveModel, AdaptiveState};
+    use photometry::frame::hv_deg_from_direction;
+
+    use super::*;
+
+    /// Mounting height of the test lamp above the road plane z = 0, m.
+    const HEIGHT_M: f64 = 0.68;
+
+    /// A luminaire `file` at (0, 0, 0.68 m) aimed along +x, loaded as a file of
+    /// `examples/scenes/` (so the bundled lamps are `../lamps/…`).
+    fn lamp_scene(file: &str) -> scene::Scene {
+        let text = format!(
+            "[[luminaire]]\nname = \"m\"\nfile = {file:?}\nposition_m = [0.0, 0.0, {HEIGHT_M:?}]\n"
+        );
+        let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/scenes/t.toml");
+        scene::load_str(&text, &path).unwrap()
+    }
+
+    /// The road ahead: x 5…105 m, y −12…12 m, 101 × 49 nodes, lit from above.
+    fn road() -> GridPlane {
+        GridPlane {
+            origin_m: DVec3::new(5.0, -12.0, 0.0),
+            u_m: DVec3::new(100.0, 0.0, 0.0),
+            v_m: DVec3::new(0.0, 24.0, 0.0),
+            nu: 101,
+            nv: 49,
+        }
+    }
+
+    #[test]
+    fn a_matrix_lamp_fully_on_lights_the_road_as_its_plain_file() {
+        let matrix = PreparedScene::new(&lamp_scene("../lamps/matrix-84.toml"));
+        let plain = PreparedScene::new(&lamp_scene("../lamps/matrix-84.ies"));
+        assert!(matrix.lamps[0].adaptive.is_some() && plain.lamps[0].adaptive.is_none());
+        let a = matrix.grid_illuminance_lx(&road());
+        let b = plain.grid_illuminance_lx(&road());
+        let worst = a
+            .iter()
+            .zip(&b)
+            .map(|(x, y)| (x - y).abs() / y.max(1e-300))
+            .fold(0.0, f64::max);
+        assert!(worst <= 1e-12, "largest relative difference {worst}");
+        assert!(
+            b.iter().filter(|e| **e > 1.0).count() > 100,
+            "the road is lit"
+        );
+    }
+
+    #[test]
+    fn a_dimmed_segment_darkens_exactly_its_part_of_the_road() {
+        let mut s = lamp_scene("../lamps/matrix-84.toml");
+        let model = s.lamps[0].adaptive().unwrap().sampler.model().clone();
+        let AdaptiveModel::Segmented(segments) = &model else {
+            panic!("not segmented");
+        };
+        // r3c15: the bottom row's column just right of V-V, H 0…0.894°, V −10…−1°.
+        let k = segments.iter().position(|g| g.name == "r3c15").unwrap();
+        let w = segments[k].window.unwrap();
+        assert_eq!((w.h_min_deg, w.v_min_deg, w.v_max_deg), (0.0, -10.0, -1.0));
+        let mut levels = vec![1.0f32; segments.len()];
+        levels[k] = 0.25;
+        s.set_lamp_adaptive_state(0, AdaptiveState::Levels(levels))
+            .unwrap();
+        let dimmed = PreparedScene::new(&s);
+        let full = PreparedScene::new(&lamp_scene("../lamps/matrix-84.toml"));
+
+        // Hand-worked point: H 0.45° right, V 1.5° down from a lamp 0.68 m high meets the road
+        // d = 0.68 / tan 1.5° = 25.968 m away, at (d cos 0.45°, −d sin 0.45°, 0) =
+        // (25.9674, −0.20395, 0). The synthetic beam there (photometry::synth::high_beam_model_cd)
+        // is 50 000·g(0.45, 3)·g(−1.5, 1.5) + 10 000·g(0.45, 10)·g(−1.5, 3)
+        // + 800·g(0.45, 30)·g(0.5, 8) = 39 601.7 cd, g(x, σ) = exp(−x²/2σ²); with
+        // r = √(d² + 0.68²) = 25.9771 m and cos α = 0.68 / r, E = I·0.68 / r³ = 1.5362 lx at
+        // level 1, 0.38405 lx at a quarter.
+        let d_m = HEIGHT_M / 1.5f64.to_radians().tan();
+        let h = 0.45f64.to_radians();
+        let p = SurfacePoint {
+            point_m: DVec3::new(d_m * h.cos(), -d_m * h.sin(), 0.0),
+            normal: DVec3::Z,
+            triangle: None,
+        };
+        let e_dimmed = lamp_illuminance_lx(&dimmed.lamps[0], &p, None);
+        let e_full = lamp_illuminance_lx(&full.lamps[0], &p, None);
+        // The file is the model rounded to 0.1 cd on a 0.2° grid, bilinear between: 0.1 %.
+        assert!(
+            (e_dimmed - 0.38405).abs() < 1e-3 * 0.38405,
+            "dimmed {e_dimmed} lx, hand-worked 0.38405 lx"
+        );
+        assert!((e_full - 1.5362).abs() < 1e-3 * 1.5362, "full {e_full} lx");
+
+        // Every node of the road around the segment's footprint (x 5…40 m, y −2…0.5 m, every
+        // 0.5 m × 0.05 m): a quarter inside the segment's window, unchanged outside.
+        let plane = GridPlane {
+            origin_m: DVec3::new(5.0, -2.0, 0.0),
+            u_m: DVec3::new(35.0, 0.0, 0.0),
+            v_m: DVec3::new(0.0, 2.5, 0.0),
+            nu: 71,
+            nv: 51,
+        };
+        let a = dimmed.grid_illuminance_lx(&plane);
+        let b = full.grid_illuminance_lx(&plane);
+        let (mut inside, mut outside) = (0, 0);
+        for j in 0..plane.nv {
+            for i in 0..plane.nu {
+                let n = j * plane.nu + i;
+                let v = plane.node_m(i, j) - DVec3::new(0.0, 0.0, HEIGHT_M);
+                let (h_deg, v_deg) = hv_deg_from_direction(v);
+                // Nodes within 1e-9° of an edge could fall either side after rounding.
+                let near_edge = [w.h_min_deg, w.h_max_deg]
+                    .iter()
+                    .any(|e| (h_deg - e).abs() < 1e-9)
+                    || [w.v_min_deg, w.v_max_deg]
+                        .iter()
+                        .any(|e| (v_deg - e).abs() < 1e-9);
+                if near_edge {
+                    continue;
+                }
+                let want = if w.contains(h_deg, v_deg) {
+                    inside += 1;
+                    0.25 * b[n]
+                } else {
+                    outside += 1;
+                    b[n]
+                };
+                assert!(
+                    (a[n] - want).abs() <= 1e-12 * want,
+                    "node ({i}, {j}) at H {h_deg:.3}° V {v_deg:.3}°: {} lx, expected {want} lx",
+                    a[n]
+                );
+            }
+        }
+        assert!(
+            inside >= 100 && outside >= 1000,
+            "{inside} inside, {outside} outside"
+        );
+    }
+}

@@ -1,6 +1,7 @@
 //! Point-source illuminance (thesis eq. 9, 15–17): E = Σ_lamps s · I(M⁻¹ v) · cos α / r², with v
 //! from the lamp's photometric centre to the surface point, r = |v|, cos α = n·(−v)/r, M the
-//! lamp's `world_from_lamp`, s its dimming factor; a shadow ray per lamp.
+//! lamp's `world_from_lamp`, s its dimming factor; a shadow ray per lamp. An adaptive (matrix or
+//! pixel) lamp's I is its model under its current state (`photometry::adaptive`).
 
 use std::sync::Arc;
 
@@ -25,6 +26,9 @@ pub struct PointLamp {
     pub sampler: Arc<Sampler>,
     /// Photometric scale (dimming, 0 when off); multiplies the candela values.
     pub scale: f64,
+    /// A matrix or pixel module and its state: when given, I is the model's, not `sampler`'s
+    /// (`distribution` is then the module fully on).
+    pub adaptive: Option<scene::Adaptive>,
 }
 
 impl PointLamp {
@@ -45,6 +49,7 @@ impl PointLamp {
             sampler: Arc::new(distribution.sampler()),
             distribution,
             scale,
+            adaptive: None,
         }
     }
 
@@ -53,7 +58,11 @@ impl PointLamp {
     #[inline]
     pub fn intensity_toward_cd(&self, dir_world: DVec3) -> f64 {
         let d = (self.lamp_from_world * dir_world).normalize();
-        self.scale * self.sampler.intensity_cd(d)
+        let i_cd = match &self.adaptive {
+            Some(a) => a.sampler.intensity_cd(&a.state, d),
+            None => self.sampler.intensity_cd(d),
+        };
+        self.scale * i_cd
     }
 }
 

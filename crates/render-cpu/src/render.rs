@@ -165,7 +165,8 @@ pub enum Eye {
 
 /// `PointLamp` of a scene lamp: position from `world_from_lamp`, directions through
 /// `photometric_from_world` (includes the file's photometric-frame mapping), scale =
-/// `intensity_scale()` (dim · tilt factor when on, 0 when off).
+/// `intensity_scale()` (dim · tilt factor when on, 0 when off); an adaptive lamp keeps its model
+/// and its current state.
 pub fn point_lamp(l: &scene::LampInstance) -> PointLamp {
     let position = l.world_from_lamp().w_axis.truncate();
     let photometric_from_world = DMat3::from_mat4(l.photometric_from_world());
@@ -177,6 +178,7 @@ pub fn point_lamp(l: &scene::LampInstance) -> PointLamp {
         l.intensity_scale(),
     );
     p.lamp_from_world = photometric_from_world;
+    p.adaptive = l.adaptive().cloned();
     p
 }
 

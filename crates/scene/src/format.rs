@@ -55,6 +55,8 @@ pub struct LimitsDef {
     pub max_files: Option<u64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_pieces: Option<u64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_pixels: Option<u64>,
 }
 
 impl SceneFile {

@@ -205,6 +205,18 @@ impl LampInstance {
         self
     }
 
+    /// The same lamp made adaptive with a prepared `sampler` (shared between the lamps that
+    /// name one module) commanded to `state`; refused when `state` does not fit the model.
+    pub fn with_adaptive_sampler(
+        mut self,
+        sampler: Arc<AdaptiveSampler>,
+        state: AdaptiveState,
+    ) -> Result<Self, AdaptiveError> {
+        sampler.model().check_state(&state)?;
+        self.adaptive = Some(Adaptive { sampler, state });
+        Ok(self)
+    }
+
     /// The matrix or pixel module and its command, None for a plain lamp.
     pub fn adaptive(&self) -> Option<&Adaptive> {
         self.adaptive.as_ref()

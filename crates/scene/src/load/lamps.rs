@@ -12,10 +12,19 @@ impl Builder {
         file: &Spanned<String>,
     ) -> R<(PathBuf, LoadedLamp)> {
         let path = self.path_of(si, file.get_ref());
-        if let Some(d) = self.lamp_cache.get(&path) {
-            return Ok((path, d.clone()));
-        }
         let at = self.loc(si, file.span().start, "file");
+        if adaptive::is_module_path(&path) {
+            return Ok((path.clone(), self.adaptive_module(at, &path)?));
+        }
+        Ok((path.clone(), self.photometry_file(at, &path)?))
+    }
+
+    /// The photometry file at `path` (named at `at`), read once per scene.
+    pub(super) fn photometry_file(&mut self, at: Location, path: &Path) -> R<LoadedLamp> {
+        if let Some(d) = self.lamp_cache.get(path) {
+            return Ok(d.clone());
+        }
+        let path = path.to_path_buf();
         let lf = photometry::load_file(&path).map_err(|source| SceneError::Lamp {
             at: at.clone(),
             file: path.clone(),
@@ -27,10 +36,11 @@ impl Builder {
         let d = LoadedLamp {
             distribution: Arc::new(lf.distribution),
             tilt: lf.tilt.map(Arc::new),
+            adaptive: None,
         };
         self.lamp_cache.insert(path.clone(), d.clone());
-        self.scene.files.push(path.clone());
-        Ok((path, d))
+        self.scene.files.push(path);
+        Ok(d)
     }
 
     /// Builds one lamp, or two for a pair; appends them to `scene.lamps` (and to the vehicle).
@@ -219,6 +229,9 @@ impl Builder {
                 &world_from_parent,
             )
             .with_tilt(loaded.tilt, &world_from_parent);
+            if let Some(module) = &loaded.adaptive {
+                lamp = self.make_adaptive(si, at, &key, lamp, module)?;
+            }
             lamp.group = group.clone();
             lamp.file = path;
             lamp.set_color(color.clone());

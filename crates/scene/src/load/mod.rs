@@ -29,6 +29,7 @@ use crate::vehicle::{Vehicle, VehiclePose};
 use crate::view::{Projection, View, ViewKind, look_at};
 use crate::{Environment, Scene, SceneWarning};
 
+mod adaptive;
 mod lamps;
 mod objects;
 mod road_def;
@@ -185,6 +186,8 @@ pub struct Limits {
     /// Pieces one procedural item makes: strips of a road, dashes of a marking, delineator
     /// posts, trees.
     pub max_pieces: u64,
+    /// Pixels of every pixel lamp together (each lamp holds its own W × H transmission image).
+    pub max_pixels: u64,
 }
 
 impl Default for Limits {
@@ -194,6 +197,7 @@ impl Default for Limits {
             max_lamps: 2048,
             max_files: 256,
             max_pieces: 200_000,
+            max_pixels: 1 << 25,
         }
     }
 }
@@ -208,6 +212,7 @@ impl Limits {
                 max_lamps: d.max_lamps.unwrap_or(base.max_lamps),
                 max_files: d.max_files.unwrap_or(base.max_files),
                 max_pieces: d.max_pieces.unwrap_or(base.max_pieces),
+                max_pixels: d.max_pixels.unwrap_or(base.max_pixels),
             },
         }
     }
@@ -234,6 +239,8 @@ pub const DEFAULT_VFOV_DEG: f64 = 40.0;
 struct LoadedLamp {
     distribution: Arc<IntensityDistribution>,
     tilt: Option<Arc<photometry::TiltTable>>,
+    /// A matrix or pixel module (its `distribution` is the module fully on).
+    adaptive: Option<Arc<adaptive::LoadedModule>>,
 }
 
 struct Builder {
@@ -245,6 +252,8 @@ struct Builder {
     limits: Limits,
     /// Triangles pushed so far.
     triangles: u64,
+    /// Pixels of the pixel lamps built so far.
+    pixels: u64,
 }
 
 type R<T> = Result<T, SceneError>;
@@ -255,6 +264,7 @@ impl Builder {
         Self {
             limits: Limits::from_def(top),
             triangles: 0,
+            pixels: 0,
             sources,
             scene: Scene::default(),
             material_ids: HashMap::new(),

@@ -20,7 +20,7 @@ fn expected_len(path: &[String], key: &str) -> Option<(usize, usize)> {
         "size_m" if in_object => Some((1, 3)),
         "position_m" | "look_at_m" | "origin_m" | "offset_m" | "eye_m" | "rotate_deg"
         | "face_toward_m" | "tint_rgb" | "emission_rgb" | "size_m" => Some((3, 3)),
-        "xy" | "image" => Some((2, 2)),
+        "xy" | "image" | "h_deg" | "v_deg" | "pixels" => Some((2, 2)),
         _ => None,
     }
 }

@@ -1,6 +1,7 @@
 //! scene's integration tests, one binary: scene files, transforms, aim, tilt, materials, roads,
 //! OpenDRIVE and views.
 
+mod adaptive;
 mod aim;
 mod cutoff_aim;
 mod materials;
