@@ -913,3 +913,39 @@ fn lux_prints_four_significant_digits_and_json_keeps_all() {
         "JSON keeps the full value: {full}"
     );
 }
+
+/// `synth matrix` writes a module description and its photometry that a scene loads as the
+/// segments it names, and refuses layouts it cannot make with exit 2.
+#[test]
+fn synth_matrix_writes_a_module_that_scenes_load() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("m24.toml");
+    let out_s = out.to_str().unwrap();
+    let (code, _, err) = nightdrive(&["synth", "matrix", "--segments", "24", "-o", out_s]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("24 segments in 1 rows"), "{err}");
+    let text = "[[luminaire]]\nname = \"m\"\nfile = \"m24.toml\"\nposition_m = [0.0, 0.0, 1.0]\n";
+    let scene = scene::load_str(text, &dir.path().join("s.toml")).unwrap();
+    let lamp = &scene.lamps[0];
+    let Some(photometry::adaptive::AdaptiveModel::Segmented(segments)) =
+        lamp.adaptive().map(|a| a.sampler.model())
+    else {
+        panic!("not a segmented lamp");
+    };
+    let names: Vec<&str> = segments.iter().map(|s| s.name.as_str()).collect();
+    assert_eq!(names.len(), 24);
+    assert_eq!((names[0], names[23]), ("c01", "c24"));
+    let ies = photometry::load_file(&dir.path().join("m24.ies")).unwrap();
+    assert_eq!(lamp.distribution.candela_cd, ies.distribution.candela_cd);
+    for bad in [
+        &["synth", "matrix", "--segments", "300", "-o", out_s][..],
+        &["synth", "matrix", "--segments", "84", "--rows", "4", "-o", out_s],
+        &["synth", "matrix", "--segments", "85", "--rows", "3", "-o", out_s],
+        &["synth", "matrix", "-o", "x.ies"],
+        &["synth", "matrix", "--lht", "-o", out_s],
+        &["synth", "low-beam", "--segments", "24", "-o", "x.ies"],
+    ] {
+        let (code, _, err) = nightdrive(bad);
+        assert_eq!(code, 2, "{bad:?}: {err}");
+    }
+}
