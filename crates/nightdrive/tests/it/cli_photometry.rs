@@ -939,8 +939,26 @@ fn synth_matrix_writes_a_module_that_scenes_load() {
     assert_eq!(lamp.distribution.candela_cd, ies.distribution.candela_cd);
     for bad in [
         &["synth", "matrix", "--segments", "300", "-o", out_s][..],
-        &["synth", "matrix", "--segments", "84", "--rows", "4", "-o", out_s],
-        &["synth", "matrix", "--segments", "85", "--rows", "3", "-o", out_s],
+        &[
+            "synth",
+            "matrix",
+            "--segments",
+            "84",
+            "--rows",
+            "4",
+            "-o",
+            out_s,
+        ],
+        &[
+            "synth",
+            "matrix",
+            "--segments",
+            "85",
+            "--rows",
+            "3",
+            "-o",
+            out_s,
+        ],
         &["synth", "matrix", "-o", "x.ies"],
         &["synth", "matrix", "--lht", "-o", out_s],
         &["synth", "low-beam", "--segments", "24", "-o", "x.ies"],
