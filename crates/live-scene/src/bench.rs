@@ -12,20 +12,66 @@
 //! Each frame also changes every lamp's aim slightly (lamp parameters change per frame).
 //! Only the profiles some lamp uses are uploaded (rows with more profiles than lamps hold as
 //! many profiles as lamps). A frame is timed from the upload of the state to the end of its GPU work, without read-back.
+//!
+//! Adaptive rows ([`LampKind`]) put a pair of adaptive lamps in the two housings instead, both
+//! on photometry's synthetic high beam: a matrix lamp of 28 × 3 = 84 segments (windows of
+//! 1° × 2.33° over H ±14°, V ±3.5°) whose levels change every frame (a dark band of four
+//! columns moving across), or a pixel lamp of 1600 × 800 pixels over H ±7°, V ±3.5° (nearest)
+//! whose image changes every frame (a dark 160 × 200-pixel box at a new place; eight images
+//! precomputed and cycled, so each frame uploads a new 5 MB image per lamp). Setting a command
+//! (its check against the model) and its upload are inside the frame's time.
 
 use std::sync::Arc;
 use std::time::Instant;
 
 use glam::{DMat4, DVec3};
 use photometry::IntensityDistribution;
+use photometry::adaptive::{
+    AdaptiveError, AdaptiveModel, AdaptiveState, HvWindow, PixelBase, PixelFilter, PixelGrid,
+    Segment,
+};
 use render_gpu::{Camera, CeilingLamp, CeilingPass, GpuContext, RenderConfig, Variant};
 use scene::{Euler, LampInstance, Material, Mesh, PhotometricFrame, Scene};
 
 use crate::{LiveError, LiveScene};
 
+/// The kind of lamps a row renders (JSON `lamp_kind`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum LampKind {
+    /// Plain lamps (a profile each).
+    Plain,
+    /// Matrix lamps of [`MATRIX_SEGMENTS`] segments cut from one synthetic high beam, their
+    /// levels changing every frame.
+    Segmented,
+    /// Pixel lamps of [`PIXEL_GRID`] pixels over 14° × 7° on a synthetic high beam, their image
+    /// changing every frame.
+    Pixel,
+}
+
+impl LampKind {
+    /// As JSON and the table spell it.
+    pub fn name(self) -> &'static str {
+        match self {
+            LampKind::Plain => "plain",
+            LampKind::Segmented => "segmented",
+            LampKind::Pixel => "pixel",
+        }
+    }
+}
+
+/// Segments of the benchmark's matrix lamp: columns × rows over H ±14°, V −3.5…3.5°.
+pub const MATRIX_SEGMENTS: [usize; 2] = [28, 3];
+/// Pixels of the benchmark's pixel lamp: columns × rows over H ±7°, V ±3.5°.
+pub const PIXEL_GRID: [u32; 2] = [1600, 800];
+/// Pixel images the benchmark cycles through (precomputed, so a frame times their upload and
+/// not their making; each frame's image differs from the last).
+const PIXEL_FRAMES: usize = 8;
+
 /// What one row measures.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BenchCase {
+    /// Plain lamps, or an adaptive pair (then `lamps` is 2 and `profiles` 1).
+    pub kind: LampKind,
     pub variant: Variant,
     pub lamps: usize,
     pub profiles: usize,
@@ -43,6 +89,7 @@ pub struct BenchCase {
 /// One row of the table.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BenchRow {
+    pub kind: LampKind,
     pub variant: Variant,
     pub shadows: bool,
     pub lamps: usize,
@@ -126,6 +173,113 @@ pub fn bench_scene(lamps: usize, profiles: usize) -> Scene {
     scene
 }
 
+/// `columns` × `rows` windows of `file` tiling H `h_deg` × V `v_deg`, named `r{row}c{column}`.
+pub fn matrix_model(
+    file: &Arc<IntensityDistribution>,
+    [columns, rows]: [usize; 2],
+    h_deg: [f64; 2],
+    v_deg: [f64; 2],
+) -> Result<AdaptiveModel, AdaptiveError> {
+    let at = |lim: [f64; 2], k: usize, n: usize| lim[0] + (lim[1] - lim[0]) * k as f64 / n as f64;
+    let mut segments = Vec::with_capacity(columns * rows);
+    for r in 0..rows {
+        for c in 0..columns {
+            segments.push(Segment {
+                name: format!("r{r}c{c}"),
+                distribution: file.clone(),
+                window: Some(HvWindow::new(
+                    [at(h_deg, c, columns), at(h_deg, c + 1, columns)],
+                    [at(v_deg, r, rows), at(v_deg, r + 1, rows)],
+                )?),
+            });
+        }
+    }
+    AdaptiveModel::segmented(segments)
+}
+
+/// The benchmark scene with a pair of adaptive lamps of `kind` (module doc), one per housing.
+pub fn adaptive_bench_scene(kind: LampKind) -> Result<Scene, LiveError> {
+    let mut scene = bench_scene(2, 1);
+    let file = Arc::new(photometry::synth::high_beam());
+    let model = || -> Result<AdaptiveModel, AdaptiveError> {
+        match kind {
+            LampKind::Segmented => matrix_model(&file, MATRIX_SEGMENTS, [-14.0, 14.0], [-3.5, 3.5]),
+            _ => AdaptiveModel::pixel(
+                PixelBase::Distribution(file.clone()),
+                PixelGrid::new(
+                    HvWindow::new([-7.0, 7.0], [-3.5, 3.5])?,
+                    PIXEL_GRID[0],
+                    PIXEL_GRID[1],
+                    PixelFilter::Nearest,
+                )?,
+            ),
+        }
+    };
+    if kind != LampKind::Plain {
+        for l in &mut scene.lamps {
+            *l = LampInstance::new(
+                &l.name,
+                file.clone(),
+                l.position_m(),
+                l.aim(),
+                PhotometricFrame::default(),
+                None,
+                &DMat4::IDENTITY,
+            )
+            .with_adaptive(model()?);
+        }
+    }
+    Ok(scene)
+}
+
+/// The command of frame `frame` for the adaptive lamps of `kind`: a dark band of segments, or a
+/// dark box in the pixel image (of `pixel_frames`), moving across the field frame by frame.
+fn adaptive_command(
+    kind: LampKind,
+    frame: usize,
+    pixel_frames: &[Arc<[f32]>],
+) -> Option<AdaptiveState> {
+    match kind {
+        LampKind::Plain => None,
+        LampKind::Segmented => {
+            let [columns, rows] = MATRIX_SEGMENTS;
+            let dark = frame % (columns - 3);
+            Some(AdaptiveState::Levels(
+                (0..rows * columns)
+                    .map(|k| {
+                        let c = k % columns;
+                        if (dark..dark + 4).contains(&c) {
+                            0.0
+                        } else {
+                            1.0
+                        }
+                    })
+                    .collect(),
+            ))
+        }
+        LampKind::Pixel => Some(AdaptiveState::Pixels(
+            pixel_frames[frame % pixel_frames.len()].clone(),
+        )),
+    }
+}
+
+/// The pixel images the pixel rows cycle through: the field clear but for a dark box
+/// (160 × 200 pixels, an oncoming car's cut-out) at a different place in each.
+fn pixel_frames() -> Vec<Arc<[f32]>> {
+    let [w, h] = PIXEL_GRID.map(|x| x as usize);
+    (0..PIXEL_FRAMES)
+        .map(|k| {
+            let x0 = 100 + k * (w - 360) / PIXEL_FRAMES;
+            let y0 = 300 + 20 * (k % 3);
+            let mut px = vec![1.0f32; w * h];
+            for row in px.chunks_mut(w).skip(y0).take(200) {
+                row[x0..x0 + 160].fill(0.0);
+            }
+            px.into()
+        })
+        .collect()
+}
+
 /// Where lamp `i` of `count` stands and how it is aimed in frame `frame` (module doc): even
 /// indices in the left housing, odd in the right, aimed 1 % down with a yaw that drifts.
 pub fn bench_lamp_pose(count: usize, i: usize, frame: usize) -> (DVec3, Euler) {
@@ -144,6 +298,7 @@ pub fn bench_lamp_pose(count: usize, i: usize, frame: usize) -> (DVec3, Euler) {
 /// `frames` whole frames, each uploaded, submitted and waited for.
 pub fn bench_row(ctx: &GpuContext, case: &BenchCase) -> Result<BenchRow, LiveError> {
     let BenchCase {
+        kind,
         variant,
         lamps,
         profiles,
@@ -155,7 +310,19 @@ pub fn bench_row(ctx: &GpuContext, case: &BenchCase) -> Result<BenchRow, LiveErr
         frames,
     } = *case;
     let t0 = Instant::now();
-    let mut live = LiveScene::new(bench_scene(lamps, profiles));
+    let (lamps, profiles) = match kind {
+        LampKind::Plain => (lamps, profiles),
+        _ => (2, 1),
+    };
+    let mut live = LiveScene::new(match kind {
+        LampKind::Plain => bench_scene(lamps, profiles),
+        _ => adaptive_bench_scene(kind)?,
+    });
+    let images = if kind == LampKind::Pixel {
+        pixel_frames()
+    } else {
+        Vec::new()
+    };
     let cfg = RenderConfig {
         width,
         height,
@@ -170,6 +337,9 @@ pub fn bench_row(ctx: &GpuContext, case: &BenchCase) -> Result<BenchRow, LiveErr
     let frame = |live: &mut LiveScene, r: &mut render_gpu::Renderer, f: usize| {
         for i in 0..lamps {
             live.set_lamp_aim(i, bench_lamp_pose(lamps, i, f).1);
+            if let Some(c) = adaptive_command(kind, f, &images) {
+                live.set_lamp_adaptive_state(i, c)?;
+            }
         }
         live.upload(r)?;
         r.render()?;
@@ -206,6 +376,7 @@ pub fn bench_row(ctx: &GpuContext, case: &BenchCase) -> Result<BenchRow, LiveErr
     let (median, p90) = median_and_p90(&mut ms);
     let mem = r.memory();
     Ok(BenchRow {
+        kind,
         variant,
         shadows,
         lamps,

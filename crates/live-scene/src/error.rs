@@ -5,6 +5,8 @@
 pub enum LiveError {
     #[error(transparent)]
     Gpu(#[from] render_gpu::GpuError),
+    #[error("adaptive lamp: {0}")]
+    Adaptive(#[from] photometry::adaptive::AdaptiveError),
     #[error("scene {scene:?} has no vehicle for the simulator to drive")]
     NoVehicle { scene: String },
     #[error("no vehicle {name:?} in the scene; its vehicles are {known:?}")]

@@ -1,6 +1,6 @@
 //! The live path from a scene to a frame: one place where a renderer is built from a
-//! [`scene::Scene`], where the scene's per-frame state (vehicle poses, lamp on/dim/aim/colour)
-//! changes, and where a frame is rendered from a camera and read back.
+//! [`scene::Scene`], where the scene's per-frame state (vehicle poses, lamp on/dim/aim/colour,
+//! the adaptive lamps' segment levels and pixel images) changes, and where a frame is rendered from a camera and read back.
 //!
 //! - [`LiveScene`]: a scene and what its renderers were built from; state setters; building a
 //!   [`render_gpu::Renderer`] ([`LiveScene::renderer`]) and rendering a frame with the current

@@ -4,9 +4,10 @@ use std::sync::Arc;
 
 use glam::{DAffine3, DMat4};
 use photometry::IntensityDistribution;
+use photometry::adaptive::{AdaptiveError, AdaptiveState};
 use render_gpu::{
-    Camera, FrameImages, GpuContext, GpuMaterial, LampState, Readback, RenderConfig, Renderer,
-    Triangle,
+    Camera, FrameImages, GpuAdaptive, GpuContext, GpuMaterial, LampState, MaskShape, Readback,
+    RenderConfig, Renderer, Triangle,
 };
 use scene::{Euler, LampColor, LampId, Scene, VehicleId, VehiclePose};
 
@@ -16,7 +17,8 @@ use crate::LiveError;
 /// that do not change from frame to frame (triangles, materials, the distinct photometry
 /// profiles, each vehicle's pose when they were taken).
 ///
-/// The state changes only through the setters here (poses, lamp on/dim/aim/colour), so every
+/// The state changes only through the setters here (poses, lamp on/dim/aim/colour, the adaptive
+/// lamps' segment levels and pixel images, which live once, in the scene's lamps), so every
 /// renderer built from it ([`Self::renderer`]) sees the same scene; [`Self::render`] uploads the
 /// state and renders one frame. A scene without lamps renders its environment alone.
 #[derive(Clone)]
@@ -25,8 +27,16 @@ pub struct LiveScene {
     triangles: Vec<Triangle>,
     materials: Vec<GpuMaterial>,
     profiles: Vec<IntensityDistribution>,
-    /// Profile index of each scene lamp (lamps sharing a distribution share a profile).
+    /// Profile index of each scene lamp (lamps sharing a distribution share a profile; an
+    /// adaptive lamp's profile is its mask's base, `render_gpu::mask`).
     profile_of: Vec<usize>,
+    /// The masks of the adaptive lamps, in scene order of those lamps.
+    masks: Vec<MaskShape>,
+    /// Mask index of each scene lamp (None: a plain lamp).
+    mask_of: Vec<Option<usize>>,
+    /// Why the GPU renderer cannot render an adaptive lamp of the scene (returned by
+    /// [`Self::renderer`]).
+    unsupported: Option<String>,
     /// Each vehicle's `world_from_vehicle` when the triangles were taken (their bodies are there).
     built_world_from_vehicle: Vec<DMat4>,
 }
@@ -53,15 +63,34 @@ impl LiveScene {
             .map(GpuMaterial::from_scene)
             .collect();
         let mut distinct: Vec<Arc<IntensityDistribution>> = Vec::new();
+        let (mut masks, mut mask_of, mut unsupported) = (Vec::new(), Vec::new(), None);
         let profile_of = scene
             .lamps
             .iter()
             .map(|l| {
-                let same = |a: &Arc<IntensityDistribution>| {
-                    Arc::ptr_eq(a, &l.distribution) || **a == *l.distribution
+                // an adaptive lamp renders as its mask's base times the mask
+                let base = match l
+                    .adaptive()
+                    .map(|a| GpuAdaptive::from_model(a.sampler.model()))
+                {
+                    Some(Ok(g)) => {
+                        mask_of.push(Some(masks.len()));
+                        masks.push(g.mask);
+                        g.base
+                    }
+                    Some(Err(e)) => {
+                        unsupported.get_or_insert(format!("lamp {:?}: {e}", l.name));
+                        mask_of.push(None);
+                        l.distribution.clone()
+                    }
+                    None => {
+                        mask_of.push(None);
+                        l.distribution.clone()
+                    }
                 };
+                let same = |a: &Arc<IntensityDistribution>| Arc::ptr_eq(a, &base) || **a == *base;
                 distinct.iter().position(same).unwrap_or_else(|| {
-                    distinct.push(l.distribution.clone());
+                    distinct.push(base.clone());
                     distinct.len() - 1
                 })
             })
@@ -76,6 +105,9 @@ impl LiveScene {
             triangles,
             materials,
             profile_of,
+            masks,
+            mask_of,
+            unsupported,
             scene,
         }
     }
@@ -98,12 +130,16 @@ impl LiveScene {
     /// Builds a renderer for this scene (`cfg` gives its size, variant, shadows); its
     /// environment is the scene's.
     pub fn renderer(&self, ctx: &GpuContext, cfg: RenderConfig) -> Result<Renderer, LiveError> {
-        let mut r = Renderer::new(
+        if let Some(why) = &self.unsupported {
+            return Err(render_gpu::GpuError::Config(why.clone()).into());
+        }
+        let mut r = Renderer::with_masks(
             ctx,
             cfg,
             &self.triangles,
             &self.materials,
             &self.profiles,
+            &self.masks,
             self.scene.lamps.len(),
         )?;
         r.set_environment(self.scene.environment);
@@ -118,13 +154,14 @@ impl LiveScene {
             .lamps
             .iter()
             .zip(&self.profile_of)
-            .map(|(l, &profile)| LampState {
+            .zip(&self.mask_of)
+            .map(|((l, &profile), &mask)| LampState {
                 world_from_lamp: DAffine3::from_mat4(l.photometric_from_world().inverse()),
                 profile,
                 rgb: l.rgb(),
                 scale: l.intensity_scale(),
                 vehicle: l.vehicle.map(|v| v as u32),
-                mask: None,
+                mask,
             })
             .collect()
     }
@@ -144,9 +181,15 @@ impl LiveScene {
             .collect()
     }
 
-    /// Gives `renderer` the current state: every lamp's and vehicle body's.
+    /// Gives `renderer` the current state: every lamp's (with the adaptive lamps' commands,
+    /// uploaded where they changed) and vehicle body's.
     pub fn upload(&self, renderer: &mut Renderer) -> Result<(), LiveError> {
         renderer.set_lamps(&self.lamp_states())?;
+        for (l, mask) in self.scene.lamps.iter().zip(&self.mask_of) {
+            if let (Some(a), Some(k)) = (l.adaptive(), *mask) {
+                renderer.set_adaptive_state(k, &a.state)?;
+            }
+        }
         renderer.set_vehicle_transforms(&self.vehicle_motions())?;
         Ok(())
     }
@@ -186,6 +229,18 @@ impl LiveScene {
     /// Re-aims a lamp in its parent frame.
     pub fn set_lamp_aim(&mut self, lamp: LampId, aim: Euler) {
         self.scene.set_lamp_aim(lamp, aim);
+    }
+
+    /// Commands an adaptive lamp (segment levels or a pixel image); refused for a plain lamp or
+    /// a command that does not fit its model. The command lives in the scene's lamp
+    /// ([`scene::Scene::set_lamp_adaptive_state`]) and reaches a renderer at the next
+    /// [`Self::upload`].
+    pub fn set_lamp_adaptive_state(
+        &mut self,
+        lamp: LampId,
+        state: AdaptiveState,
+    ) -> Result<(), AdaptiveError> {
+        self.scene.set_lamp_adaptive_state(lamp, state)
     }
 
     /// Sets a lamp's colour.

@@ -285,7 +285,7 @@ pub(crate) struct MaskData {
     view: wgpu::TextureView,
     grid: wgpu::Buffer,
     pub slots: Vec<MaskSlot>,
-    /// Bytes of the texture and the grid buffer.
+    /// Bytes of the texture and the grid buffer (0 without masks).
     pub bytes: u64,
     /// Bit `kind` set for every mask kind present (the lighting pass's `MASK_KINDS` constant).
     pub kinds: u32,
@@ -374,7 +374,12 @@ impl MaskData {
         });
         let kinds = shapes.iter().fold(0, |k, s| k | (1 << s.kind()));
         Ok(Self {
-            bytes: size[0] as u64 * size[1] as u64 * layers as u64 * 4 + grid.len() as u64 * 4,
+            // the one texel and value bound when there are no masks are not counted
+            bytes: if shapes.is_empty() {
+                0
+            } else {
+                size[0] as u64 * size[1] as u64 * layers as u64 * 4 + grid.len() as u64 * 4
+            },
             texture,
             view,
             grid: grid_buffer,

@@ -2,6 +2,7 @@
 //! simulator adapter. GPU tests use any adapter (lavapipe in CI) and skip loudly without one,
 //! unless `NIGHTDRIVE_REQUIRE_ALL=1`.
 
+mod adaptive;
 mod golden;
 mod lamp_lens;
 mod live;

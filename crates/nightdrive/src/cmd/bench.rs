@@ -8,11 +8,16 @@
 //! of the matrix, and gives each row its `ceiling_ratio` = frame time / bare-pass time at the
 //! same lamp count and size. The bare pass's own timings are the JSON's top-level `ceiling`
 //! object, never rows. Progress and the time left go to stderr.
+//!
+//! Every run that includes map2d at 1280×720 also has, after that variant's plain rows, a row
+//! for a pair of 84-segment matrix lamps and one for a pair of 1600 × 800-pixel lamps, each
+//! commanded anew every frame (`live_scene::bench::LampKind`), whatever `--lamps` and
+//! `--profiles` say; every row's `lamp_kind` is "plain", "segmented" or "pixel".
 
 use std::process::ExitCode;
 
 use anyhow::{Context, bail};
-use live_scene::bench::{BenchCase, BenchRow, CeilingRow, bench_row, ceiling_row};
+use live_scene::bench::{BenchCase, BenchRow, CeilingRow, LampKind, bench_row, ceiling_row};
 use render_gpu::{GpuContext, Variant};
 
 use crate::cmd::progress::DelayedProgress;
@@ -124,8 +129,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             );
         }
         println!(
-            "{:<9} {:>5} {:>8} {:>5} {:>10} {:>8} {:>10} {:>9} {:>12} {:>11} {:>8} {:>8}  GPU ms: shadows / G-buffer / lighting",
+            "{:<9} {:<9} {:>5} {:>8} {:>5} {:>10} {:>8} {:>10} {:>9} {:>12} {:>11} {:>8} {:>8}  GPU ms: shadows / G-buffer / lighting",
             "variant",
+            "lamp kind",
             "lamps",
             "profiles",
             "maps",
@@ -139,7 +145,47 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             "ceiling"
         );
     }
-    let row_count = sizes.len() * variants.len() * profiles.len() * lamps.len();
+    // Every (size, variant, profiles, lamps) of the matrix with plain lamps; after the plain rows
+    // of map2d at 1280×720, the adaptive pairs (84 segments, 1600 × 800 pixels), whatever the
+    // lamp and profile filters.
+    let mut cases: Vec<BenchCase> = Vec::new();
+    for &(w, h) in &sizes {
+        for &v in &variants {
+            for &p in &profiles {
+                for &l in &lamps {
+                    cases.push(BenchCase {
+                        kind: LampKind::Plain,
+                        variant: v,
+                        lamps: l,
+                        profiles: p,
+                        width: w,
+                        height: h,
+                        shadows: !args.no_shadows,
+                        shadow_cluster_m,
+                        warmup: args.warmup,
+                        frames: args.frames,
+                    });
+                }
+            }
+            if v == Variant::Map2d && (w, h) == (1280, 720) {
+                for kind in [LampKind::Segmented, LampKind::Pixel] {
+                    cases.push(BenchCase {
+                        kind,
+                        variant: v,
+                        lamps: 2,
+                        profiles: 1,
+                        width: w,
+                        height: h,
+                        shadows: !args.no_shadows,
+                        shadow_cluster_m,
+                        warmup: args.warmup,
+                        frames: args.frames,
+                    });
+                }
+            }
+        }
+    }
+    let row_count = cases.len();
     let ceiling_count = if args.ceiling {
         sizes.len() * lamps.len()
     } else {
@@ -165,55 +211,50 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             .find(|c| (c.lamps, c.width, c.height) == (r.lamps, r.width, r.height))
     };
     let mut rows: Vec<BenchRow> = Vec::new();
-    for &(w, h) in &sizes {
-        for &v in &variants {
-            for &p in &profiles {
-                for &l in &lamps {
-                    let case = BenchCase {
-                        variant: v,
-                        lamps: l,
-                        profiles: p,
-                        width: w,
-                        height: h,
-                        shadows: !args.no_shadows,
-                        shadow_cluster_m,
-                        warmup: args.warmup,
-                        frames: args.frames,
-                    };
-                    let row = bench_row(&ctx, &case).with_context(|| {
-                        format!("benchmark row {} lamps={l} profiles={p} {w}x{h}", v.name())
-                    })?;
-                    done += 1;
-                    bar.set(done);
-                    if !args.json {
-                        let mib = |b: u64| b as f64 / (1024.0 * 1024.0);
-                        let ratio = ceiling_of(&row).map_or("-".to_string(), |c| {
-                            format!("{:.2}", row.frame_ms_median / c.frame_ms_median)
-                        });
-                        bar.suspend(|| println!(
-                            "{:<9} {:>5} {:>8} {:>5} {:>10} {:>8.1} {:>10.2} {:>9.2} {:>12.1} {:>11.2} {:>8.2} {:>8}  {}",
-                            v.name(),
-                            l,
-                            p,
-                            row.shadow_maps,
-                            format!("{w}x{h}"),
-                            row.fps,
-                            row.frame_ms_median,
-                            row.frame_ms_p90,
-                            mib(row.memory_bytes),
-                            mib(row.light_data_bytes),
-                            row.setup_s,
-                            ratio,
-                            row.pass_ms.map_or("-".to_string(), |p| format!(
-                                "{:.2} / {:.2} / {:.2}",
-                                p[0], p[1], p[2]
-                            ))
-                        ));
-                    }
-                    rows.push(row);
-                }
-            }
+    for case in &cases {
+        let (v, l, p, w, h) = (
+            case.variant,
+            case.lamps,
+            case.profiles,
+            case.width,
+            case.height,
+        );
+        let row = bench_row(&ctx, case).with_context(|| {
+            format!(
+                "benchmark row {} {} lamps={l} profiles={p} {w}x{h}",
+                v.name(),
+                case.kind.name()
+            )
+        })?;
+        done += 1;
+        bar.set(done);
+        if !args.json {
+            let mib = |b: u64| b as f64 / (1024.0 * 1024.0);
+            let ratio = ceiling_of(&row).map_or("-".to_string(), |c| {
+                format!("{:.2}", row.frame_ms_median / c.frame_ms_median)
+            });
+            bar.suspend(|| println!(
+                "{:<9} {:<9} {:>5} {:>8} {:>5} {:>10} {:>8.1} {:>10.2} {:>9.2} {:>12.1} {:>11.2} {:>8.2} {:>8}  {}",
+                v.name(),
+                row.kind.name(),
+                l,
+                p,
+                row.shadow_maps,
+                format!("{w}x{h}"),
+                row.fps,
+                row.frame_ms_median,
+                row.frame_ms_p90,
+                mib(row.memory_bytes),
+                mib(row.light_data_bytes),
+                row.setup_s,
+                ratio,
+                row.pass_ms.map_or("-".to_string(), |p| format!(
+                    "{:.2} / {:.2} / {:.2}",
+                    p[0], p[1], p[2]
+                ))
+            ));
         }
+        rows.push(row);
     }
     bar.finish();
     if args.json {
@@ -222,6 +263,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             .map(|r| {
                 serde_json::json!({
                     "variant": r.variant.name(),
+                    "lamp_kind": r.kind.name(),
                     "lamps": r.lamps,
                     "profiles": r.profiles,
                     "width": r.width,

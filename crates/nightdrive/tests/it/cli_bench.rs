@@ -1,5 +1,6 @@
 //! `bench --ceiling --json`: one JSON document on stdout, every row with its ceiling ratio, the
-//! bare pass's timings in the top-level `ceiling` object (never among the rows).
+//! bare pass's timings in the top-level `ceiling` object (never among the rows); a filtered run
+//! of map2d at 1280×720 has the segmented and pixel rows after the plain one.
 
 use crate::nightdrive;
 
@@ -35,6 +36,7 @@ fn bench_ceiling_json_gives_every_row_its_ratio() {
     for (row, lamps) in rows.iter().zip([1, 2]) {
         assert_eq!(row["lamps"], lamps);
         assert_eq!(row["variant"], "map2d");
+        assert_eq!(row["lamp_kind"], "plain");
         let c = ceiling
             .iter()
             .find(|c| c["lamps"] == lamps && c["width"] == 80 && c["height"] == 48)
@@ -58,4 +60,46 @@ fn bench_ceiling_json_gives_every_row_its_ratio() {
     let doc: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert!(doc["ceiling"].is_null());
     assert!(doc["rows"][0]["ceiling_ratio"].is_null());
+}
+
+#[test]
+fn a_filtered_map2d_run_at_1280x720_has_the_adaptive_rows() {
+    if render_gpu::test_context().is_none() {
+        return;
+    }
+    let (code, out, err) = nightdrive(&[
+        "bench",
+        "--json",
+        "--lighting",
+        "map2d",
+        "--lamps",
+        "2",
+        "--profiles",
+        "1",
+        "--size",
+        "1280x720",
+        "--frames",
+        "100",
+        "--warmup",
+        "0",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let doc: serde_json::Value = serde_json::from_str(&out).expect("stdout is one JSON document");
+    let rows = doc["rows"].as_array().unwrap();
+    let kinds: Vec<&str> = rows
+        .iter()
+        .map(|r| r["lamp_kind"].as_str().unwrap())
+        .collect();
+    assert_eq!(kinds, ["plain", "segmented", "pixel"]);
+    for r in rows {
+        assert_eq!(
+            (r["lamps"].as_u64(), r["profiles"].as_u64()),
+            (Some(2), Some(1))
+        );
+        assert_eq!(
+            (r["width"].as_u64(), r["height"].as_u64()),
+            (Some(1280), Some(720))
+        );
+        assert!(r["frame_ms_median"].as_f64().unwrap() > 0.0);
+    }
 }
