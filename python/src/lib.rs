@@ -99,6 +99,45 @@ fn lux<'py>(
     Ok(lux.into_pyarray(py))
 }
 
+/// `nightdrive.color` (documented in the Python package): the JSON of `nightdrive color --json`
+/// from exactly one of a CCT in K (with `method`), a CIE 1931 xy or a spectrum CSV.
+#[pyfunction]
+#[pyo3(signature = (cct_k, xy, spectrum, method, space))]
+fn color_json(
+    cct_k: Option<f64>,
+    xy: Option<[f64; 2]>,
+    spectrum: Option<std::path::PathBuf>,
+    method: &str,
+    space: &str,
+) -> PyResult<String> {
+    use colorimetry::report::{CctMethod, ColorReport};
+    let space = colorimetry::RgbSpace::by_name(space).ok_or_else(|| {
+        NightdriveError::new_err(format!(
+            "space: unknown colour space {space:?}; expected one of {}",
+            colorimetry::RgbSpace::NAMES.join(", ")
+        ))
+    })?;
+    let report = match (cct_k, xy, spectrum) {
+        (Some(k), None, None) => {
+            let m = CctMethod::by_name(method).ok_or_else(|| {
+                NightdriveError::new_err(format!(
+                    "method: expected one of {}, found {method:?}",
+                    CctMethod::NAMES.join(", ")
+                ))
+            })?;
+            ColorReport::from_cct(k, m, space).map_err(|e| py_err(anyhow::anyhow!("cct {e}")))
+        }
+        (None, Some(xy), None) => {
+            ColorReport::from_xy(xy, space).map_err(|e| py_err(anyhow::anyhow!("xy: {e}")))
+        }
+        (None, None, Some(path)) => ColorReport::from_spectrum(&path, space).map_err(py_err),
+        _ => Err(NightdriveError::new_err(
+            "give exactly one of cct, xy or spectrum",
+        )),
+    }?;
+    serde_json::to_string(&report.to_json()).map_err(py_err)
+}
+
 #[pymodule]
 fn _nightdrive(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("NightdriveError", m.py().get_type::<NightdriveError>())?;
@@ -107,5 +146,6 @@ fn _nightdrive(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(lamp::load, m)?)?;
     m.add_function(wrap_pyfunction!(lux, m)?)?;
     m.add_function(wrap_pyfunction!(check::check_json, m)?)?;
+    m.add_function(wrap_pyfunction!(color_json, m)?)?;
     Ok(())
 }

@@ -76,6 +76,7 @@ pub mod display;
 pub mod image_io;
 pub mod lamp;
 pub mod math;
+pub mod report;
 pub mod space;
 pub mod spectrum;
 

@@ -30,6 +30,7 @@ __all__ = [
     "NightdriveError",
     "Scene",
     "check",
+    "color",
     "load",
     "lux",
     "info",
@@ -249,6 +250,36 @@ def check(
         bool(lht),
         [str(c) for c in conditions],
         [path(x) for x in aim_from],
+    )
+    return json.loads(text)
+
+
+def color(
+    cct: Optional[float] = None,
+    xy: Optional[Sequence[float]] = None,
+    spectrum: Optional[PathLike] = None,
+    method: str = "planck",
+    space: str = "srgb",
+) -> dict:
+    """The colour of a lamp, as ``nightdrive color --json``: from exactly one of ``cct`` (a
+    correlated colour temperature in K, by ``method`` "planck" (exact), "kang" (Kang 2002 fit)
+    or "daylight" (CIE D series)), ``xy`` (a CIE 1931 chromaticity) or ``spectrum`` (a
+    ``wavelength_nm,value`` CSV). Keys: ``x``, ``y``, ``u``, ``v`` (CIE 1960), ``u_prime``,
+    ``v_prime`` (CIE 1976), ``X``, ``Y``, ``Z`` (Y = 1), ``rgb_linear`` (``space``, largest
+    component 1), ``rgb8``, ``in_gamut``, ``space``, ``source``, and ``cct``, ``duv`` (K; xy and
+    spectrum), ``efficacy_lm_per_w`` (spectrum)."""
+    xy2 = None
+    if xy is not None:
+        a = np.asarray(xy, dtype=np.float64)
+        if a.shape != (2,):
+            raise NightdriveError(f"xy: expected two numbers, found shape {a.shape}")
+        xy2 = (float(a[0]), float(a[1]))
+    text = _nightdrive.color_json(
+        None if cct is None else float(cct),
+        xy2,
+        None if spectrum is None else os.fspath(spectrum),
+        method,
+        space,
     )
     return json.loads(text)
 

@@ -86,6 +86,15 @@ def check(
 ) -> dict[str, Any]:
     """The JSON of ``nightdrive check --json``."""
 
+def color(
+    cct: Optional[float] = None,
+    xy: Optional[Sequence[float]] = None,
+    spectrum: Optional[PathLike] = None,
+    method: str = "planck",
+    space: str = "srgb",
+) -> dict[str, Any]:
+    """The JSON of ``nightdrive color --json`` (cct in K)."""
+
 class Scene:
     """A scene with settable vehicle poses and lamp states."""
 

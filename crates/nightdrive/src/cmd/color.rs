@@ -17,12 +17,8 @@ use std::process::ExitCode;
 
 use anyhow::{Context, bail};
 use colorimetry::RgbSpace;
-use colorimetry::chroma::{
-    cct_duv, daylight_xy, kang2002_xy, planck_xy, xy_to_upvp1976, xy_to_uv1960, xy_to_xyz,
-    xyz_to_xy,
-};
-use colorimetry::math::mul_vec;
-use colorimetry::spectrum::SampledSpectrum;
+use colorimetry::chroma::{xy_to_upvp1976, xy_to_uv1960, xy_to_xyz};
+use colorimetry::report::{CctMethod, ColorReport, ReportError};
 
 use super::util::parse_floats;
 
@@ -60,13 +56,14 @@ pub struct Args {
     pub json: bool,
 }
 
-/// The computed colour, before printing.
-struct Report {
-    source: String,
-    xy: [f64; 2],
-    cct_duv: Option<(f64, f64)>,
-    efficacy_lm_per_w: Option<f64>,
-    space: RgbSpace,
+impl From<Method> for CctMethod {
+    fn from(m: Method) -> Self {
+        match m {
+            Method::Planck => CctMethod::Planck,
+            Method::Kang => CctMethod::Kang,
+            Method::Daylight => CctMethod::Daylight,
+        }
+    }
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
@@ -77,54 +74,17 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             RgbSpace::NAMES.join(", ")
         )
     })?;
+    // The report is `colorimetry::report`'s; its errors leave the argument to us.
     let report = if let Some(k) = args.cct {
-        if !k.is_finite() {
-            bail!("--cct: {k} is not a temperature in K");
-        }
-        let xy = match args.method {
-            Method::Planck => planck_xy(k),
-            Method::Kang => kang2002_xy(k),
-            Method::Daylight => daylight_xy(k),
-        }
-        .map_err(|e| anyhow::anyhow!("--cct {k}: {e}"))?;
-        let method = format!("{:?}", args.method).to_lowercase();
-        Report {
-            source: format!("cct {k} K ({method})"),
-            xy,
-            cct_duv: None,
-            efficacy_lm_per_w: None,
-            space,
-        }
+        ColorReport::from_cct(k, args.method.into(), space).map_err(|e| match e {
+            ReportError::NotATemperature(_) => anyhow::anyhow!("--cct: {e}"),
+            _ => anyhow::anyhow!("--cct {e}"),
+        })?
     } else if let Some(path) = &args.spectrum {
-        let s = SampledSpectrum::from_csv_file(path)?;
-        let xyz = s.to_xyz();
-        if !(xyz[1] > 0.0) || xyz.iter().any(|v| *v < 0.0) {
-            bail!(
-                "{}: the spectrum has no positive luminance within 360–830 nm (XYZ = {xyz:?})",
-                path.display()
-            );
-        }
-        let xy = xyz_to_xy(xyz);
-        let cd = cct_duv(xy).with_context(|| format!("{}: no CCT", path.display()))?;
-        Report {
-            source: format!("spectrum {}", path.display()),
-            xy,
-            cct_duv: Some(cd),
-            efficacy_lm_per_w: s.luminous_efficacy_lm_per_w(),
-            space,
-        }
+        ColorReport::from_spectrum(path, space)?
     } else if let Some(text) = &args.xy {
-        let [x, y] = parse_floats::<2>(text, "--xy")?;
-        if !(x >= 0.0 && y > 0.0 && x + y <= 1.0) {
-            bail!("--xy: ({x}, {y}) is not a chromaticity: need x ≥ 0, y > 0, x + y ≤ 1");
-        }
-        Report {
-            source: format!("xy {x},{y}"),
-            xy: [x, y],
-            cct_duv: cct_duv([x, y]).ok(),
-            efficacy_lm_per_w: None,
-            space,
-        }
+        let xy = parse_floats::<2>(text, "--xy")?;
+        ColorReport::from_xy(xy, space).map_err(|e| anyhow::anyhow!("--xy: {e}"))?
     } else {
         bail!("give one of --cct, --spectrum or --xy");
     };
@@ -132,50 +92,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// Linear RGB with max component 1, whether all components are ≥ 0, and the 8-bit encoded value.
-fn rgb_of(r: &Report) -> ([f64; 3], bool, [u8; 3]) {
-    let rgb = mul_vec(&r.space.rgb_from_xyz(), xy_to_xyz(r.xy));
-    let max = rgb.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-    let rgb_linear = rgb.map(|c| c / max);
-    let in_gamut = rgb_linear.iter().all(|c| *c >= -1e-12);
-    let rgb8 = rgb_linear.map(|c| (r.space.encode(c.clamp(0.0, 1.0)) * 255.0).round() as u8);
-    (rgb_linear, in_gamut, rgb8)
-}
-
-fn report_json(r: &Report) -> serde_json::Value {
-    let xyz = xy_to_xyz(r.xy);
-    let uv = xy_to_uv1960(r.xy);
-    let upvp = xy_to_upvp1976(r.xy);
-    let (rgb_linear, in_gamut, rgb8) = rgb_of(r);
-    let mut v = serde_json::json!({
-        "source": r.source,
-        "space": r.space.name,
-        "x": r.xy[0], "y": r.xy[1],
-        "u": uv[0], "v": uv[1],
-        "u_prime": upvp[0], "v_prime": upvp[1],
-        "X": xyz[0], "Y": xyz[1], "Z": xyz[2],
-        "rgb_linear": rgb_linear,
-        "rgb8": rgb8,
-        "in_gamut": in_gamut,
-    });
-    if let Some((cct, duv)) = r.cct_duv {
-        v["cct"] = cct.into();
-        v["duv"] = duv.into();
-    }
-    if let Some(k) = r.efficacy_lm_per_w {
-        v["efficacy_lm_per_w"] = k.into();
-    }
-    v
-}
-
-fn print_report(r: &Report, json: bool) -> anyhow::Result<()> {
+fn print_report(r: &ColorReport, json: bool) -> anyhow::Result<()> {
     if json {
-        println!("{}", serde_json::to_string_pretty(&report_json(r))?);
+        println!("{}", serde_json::to_string_pretty(&r.to_json())?);
     } else {
         let xyz = xy_to_xyz(r.xy);
         let uv = xy_to_uv1960(r.xy);
         let upvp = xy_to_upvp1976(r.xy);
-        let (rgb_linear, in_gamut, rgb8) = rgb_of(r);
+        let (rgb_linear, in_gamut, rgb8) = r.rgb();
         println!("source:      {}", r.source);
         println!("xy:          {:.5}, {:.5}", r.xy[0], r.xy[1]);
         println!("uv (1960):   {:.5}, {:.5}", uv[0], uv[1]);
@@ -210,9 +134,11 @@ fn print_report(r: &Report, json: bool) -> anyhow::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use colorimetry::chroma::cct_duv;
+    use colorimetry::math::mul_vec;
 
-    fn report(xy: [f64; 2], space: &str) -> Report {
-        Report {
+    fn report(xy: [f64; 2], space: &str) -> ColorReport {
+        ColorReport {
             source: String::new(),
             xy,
             cct_duv: cct_duv(xy).ok(),
@@ -223,7 +149,7 @@ mod tests {
 
     #[test]
     fn json_keys_and_d65_white() {
-        let v = report_json(&report([0.3127, 0.3290], "srgb"));
+        let v = report([0.3127, 0.3290], "srgb").to_json();
         for k in [
             "x",
             "y",
@@ -252,7 +178,7 @@ mod tests {
         // (XYZ→sRGB matrix, the inverse NPM of the sRGB primaries and D65 to 7 decimals, applied by
         // hand: R = 3.2409699·1.098466 − 1.5373832 − 0.4986108·0.355823).
         let r = report([0.44757, 0.40745], "srgb");
-        let (lin, in_gamut, rgb8) = rgb_of(&r);
+        let (lin, in_gamut, rgb8) = r.rgb();
         let xyz = [0.44757 / 0.40745, 1.0, (1.0 - 0.44757 - 0.40745) / 0.40745];
         let m = [
             [3.2409699, -1.5373832, -0.4986108],
