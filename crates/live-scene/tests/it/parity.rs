@@ -1,4 +1,5 @@
-//! Parity with the CPU reference (`render-cpu`) on the example scenes, same view and size:
+//! Parity with the CPU reference (`render-cpu`) on the example scenes and on adaptive lamps (a
+//! scene built in code, `adaptive::adaptive_scene`), same view and size:
 //! median relative error ≤ 1 % and 99th percentile ≤ 5 % over pixels with E ≥ 1 lx away from
 //! shadow edges, for illuminance and luminance, per lighting variant (volume3d on test-plane only;
 //! on country-road it is reported, not asserted).
@@ -112,16 +113,27 @@ fn stats(got: &[f32], want: &[f32], e_ref: &[f32], keep: &[bool]) -> (f64, f64, 
 }
 
 fn parity(file: &str, view_name: &str, variants: &[(Variant, bool)]) {
-    let shadows = std::env::var("PARITY_NO_SHADOWS").is_err();
     let Some(ctx) = test_context() else { return };
     let scene = scene::load(&scene_path(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
+    parity_of(&ctx, file, &scene, view_name, variants);
+}
+
+/// [`parity`] on a scene given in memory (`file` names it in the messages).
+fn parity_of(
+    ctx: &render_gpu::GpuContext,
+    file: &str,
+    scene: &scene::Scene,
+    view_name: &str,
+    variants: &[(Variant, bool)],
+) {
+    let shadows = std::env::var("PARITY_NO_SHADOWS").is_err();
     let view = scene.view_by_name(view_name).unwrap().clone();
     let (w, h) = (320u32, 180u32);
-    let reference = reference(&scene, &view, w, h, shadows);
+    let reference = reference(scene, &view, w, h, shadows);
     for &(variant, assert) in variants {
         let img = render_frame(
-            &ctx,
-            &scene,
+            ctx,
+            scene,
             &view,
             FrameSettings {
                 width: w,
@@ -209,6 +221,75 @@ fn test_plane_all_variants() {
 fn country_road_direct_and_map2d() {
     parity(
         "country-road.toml",
+        "driver",
+        &[
+            (Variant::Direct, true),
+            (Variant::Map2d, true),
+            (Variant::Volume3d, false),
+        ],
+    );
+}
+
+/// A 24-segment matrix lamp (segments dimmed and off) and a pixel lamp (a checkerboard) beside a
+/// plain lamp, through `render` (headless), against the CPU reference.
+#[test]
+fn adaptive_lamps_all_variants() {
+    let Some(ctx) = test_context() else { return };
+    let mut scene = crate::adaptive::adaptive_scene();
+    scene
+        .set_lamp_adaptive_state(0, crate::adaptive::levels(&[1.0, 0.0, 0.4, 0.0, 1.0]))
+        .unwrap();
+    scene
+        .set_lamp_adaptive_state(1, crate::adaptive::checkerboard(8, 0))
+        .unwrap();
+    parity_of(
+        &ctx,
+        "adaptive (in code)",
+        &scene,
+        "driver",
+        &[
+            (Variant::Direct, true),
+            (Variant::Map2d, true),
+            (Variant::Volume3d, true),
+        ],
+    );
+}
+
+/// The bundled oncoming-traffic ADB scene (84-segment matrix high beams loaded from
+/// examples/lamps/matrix-84.toml, low beams, an oncoming car) with a band of segments off and
+/// others dimmed, as the example's law would command them.
+#[test]
+fn adb_oncoming_with_dimmed_segments() {
+    let Some(ctx) = test_context() else { return };
+    let file = "adb-oncoming.toml";
+    let mut scene = scene::load(&scene_path(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
+    let adaptive: Vec<(usize, usize)> = scene
+        .lamps
+        .iter()
+        .enumerate()
+        .filter_map(|(i, l)| match l.adaptive()?.sampler.model() {
+            photometry::adaptive::AdaptiveModel::Segmented(s) => Some((i, s.len())),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(adaptive.len(), 2, "the pair of matrix lamps");
+    for (i, n) in adaptive {
+        // columns 12–17 of every row off, every fifth segment at 40 %
+        let levels = (0..n)
+            .map(|k| match (k % 28, k % 5) {
+                (12..=17, _) => 0.0,
+                (_, 0) => 0.4,
+                _ => 1.0,
+            })
+            .collect();
+        scene
+            .set_lamp_adaptive_state(i, photometry::adaptive::AdaptiveState::Levels(levels))
+            .unwrap();
+    }
+    parity_of(
+        &ctx,
+        file,
+        &scene,
         "driver",
         &[
             (Variant::Direct, true),
