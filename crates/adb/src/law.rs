@@ -38,11 +38,12 @@ use photometry::frame::hv_deg_from_direction;
 /// Why a law's settings are refused.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum LawError {
-    #[error("{name} = {value}: expected {expected}")]
+    #[error("{name} = {value}: expected a number from {lo} to {hi}")]
     Setting {
         name: &'static str,
         value: f64,
-        expected: &'static str,
+        lo: f64,
+        hi: f64,
     },
 }
 
@@ -93,39 +94,33 @@ impl Default for LawConfig {
 }
 
 impl LawConfig {
-    /// Checks every setting: finite, not negative, the update period > 0 and at most 1 s, angles
-    /// at most 10°, times at most 10 s.
+    /// Checks every setting: finite, within its range (angles 0–10°, times 0–10 s, speeds 0–300
+    /// km/h, the update period 1 ms – 1 s).
     pub fn validate(&self) -> Result<(), LawError> {
-        let checks: [(&'static str, f64, f64, bool); 10] = [
-            ("margin_deg", self.margin_deg, 10.0, false),
-            ("transition_deg", self.transition_deg, 10.0, false),
-            ("hysteresis_deg", self.hysteresis_deg, 10.0, false),
-            ("latency_s", self.latency_s, 10.0, false),
-            ("hold_s", self.hold_s, 10.0, false),
-            ("speed_gate_kmh", self.speed_gate_kmh, 300.0, false),
+        let checks: [(&'static str, f64, f64, f64); 10] = [
+            ("margin_deg", self.margin_deg, 0.0, 10.0),
+            ("transition_deg", self.transition_deg, 0.0, 10.0),
+            ("hysteresis_deg", self.hysteresis_deg, 0.0, 10.0),
+            ("latency_s", self.latency_s, 0.0, 10.0),
+            ("hold_s", self.hold_s, 0.0, 10.0),
+            ("speed_gate_kmh", self.speed_gate_kmh, 0.0, 300.0),
             (
                 "speed_gate_hysteresis_kmh",
                 self.speed_gate_hysteresis_kmh,
+                0.0,
                 100.0,
-                false,
             ),
-            ("rise_s", self.rise_s, 10.0, false),
-            ("fall_s", self.fall_s, 10.0, false),
-            ("update_period_s", self.update_period_s, 1.0, true),
+            ("rise_s", self.rise_s, 0.0, 10.0),
+            ("fall_s", self.fall_s, 0.0, 10.0),
+            ("update_period_s", self.update_period_s, 0.001, 1.0),
         ];
-        for (name, value, max, positive) in checks {
-            let ok = value.is_finite()
-                && value <= max
-                && if positive { value > 0.0 } else { value >= 0.0 };
-            if !ok {
+        for (name, value, lo, hi) in checks {
+            if !(value.is_finite() && value >= lo && value <= hi) {
                 return Err(LawError::Setting {
                     name,
                     value,
-                    expected: if positive {
-                        "a number > 0 and within its bound (update period ≤ 1 s)"
-                    } else {
-                        "a number ≥ 0 and within its bound (angles ≤ 10°, times ≤ 10 s, speeds ≤ 300 km/h)"
-                    },
+                    lo,
+                    hi,
                 });
             }
         }
