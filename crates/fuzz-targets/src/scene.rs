@@ -1,7 +1,9 @@
 //! Scene files with includes. The input is a top scene file and, after the line
 //! [`SEPARATOR`], the fragment it may include as [`FRAGMENT`]; both are written into a folder
-//! laid out like `examples/` (a small lamp under each bundled lamp's name, the bundled car model
-//! and OpenDRIVE map) and loaded with `scene::load`, the path every command takes.
+//! laid out like `examples/` (a small lamp under each bundled lamp's name, small adaptive modules
+//! under the bundled modules' names, the bundled car model and OpenDRIVE map) and loaded with
+//! `scene::load`, the path every command takes. A top file whose lamp names [`FRAGMENT`] as its
+//! `file` makes the fragment an adaptive module description.
 //!
 //! Every input loads under a small budget ([`FUZZ_LIMITS`], appended as the top file's
 //! `[limits]`): a scene within the default budget may rightly take seconds and gigabytes, and a
@@ -16,12 +18,26 @@ pub const SEPARATOR: &[u8] = b"\n#@@ fragment\n";
 pub const FRAGMENT: &str = "parts/fragment.toml";
 
 /// The budget of a fuzzed scene.
-pub const FUZZ_LIMITS: &str =
-    "\n[limits]\nmax_triangles = 200000\nmax_lamps = 16\nmax_files = 8\nmax_pieces = 5000\n";
+pub const FUZZ_LIMITS: &str = "\n[limits]\nmax_triangles = 200000\nmax_lamps = 16\nmax_files = 8\nmax_pieces = 5000\n\
+     max_pixels = 100000\n";
 
 /// A complete Type C lamp, small enough to read thousands of times.
 const LAMP: &str = "IESNA:LM-63-2002\nTILT=NONE\n1 -1 1 3 2 1 2 0 0 0\n1 1 0\n0 45 90\n0 90\n\
                     100 80 10\n100 70 5\n";
+
+/// A Type A lamp over H −30…30°, V −10…10° (the bundled matrix module's file's range, so the
+/// bundled windows tile it), standing in for `matrix-84.ies`.
+const MATRIX_LAMP: &str = "IESNA:LM-63-2002\nTILT=NONE\n1 -1 1 3 3 3 2 0 0 0\n1 1 0\n-10 0 10\n\
+                           -30 0 30\n100 200 100\n200 60000 200\n100 200 100\n";
+
+/// A two-segment module standing in for `matrix-84.toml`.
+const MATRIX_MODULE: &str = "[adaptive]\nkind = \"segmented\"\nfile = \"matrix-84.ies\"\n\n\
+                             [[segment]]\nname = \"l\"\nh_deg = [-30.0, 0.0]\nv_deg = [-10.0, 11.0]\n\n\
+                             [[segment]]\nname = \"r\"\nh_deg = [0.0, 31.0]\nv_deg = [-10.0, 11.0]\n";
+
+/// A 16 × 8 pixel module standing in for `pixel-dmd.toml`.
+const PIXEL_MODULE: &str = "[adaptive]\nkind = \"pixel\"\nuniform_cd = 50000.0\nh_deg = [-7.0, 7.0]\n\
+                            v_deg = [-3.5, 3.5]\npixels = [16, 8]\nfilter = \"bilinear\"\n";
 
 pub fn scene(data: &[u8]) {
     let _ = parse(data);
@@ -75,6 +91,9 @@ fn set_up(root: &Path) -> std::io::Result<()> {
     for lamp in ["low-beam", "low-beam-lht", "high-beam", "fog"] {
         std::fs::write(root.join(format!("lamps/{lamp}.ies")), LAMP)?;
     }
+    std::fs::write(root.join("lamps/matrix-84.ies"), MATRIX_LAMP)?;
+    std::fs::write(root.join("lamps/matrix-84.toml"), MATRIX_MODULE)?;
+    std::fs::write(root.join("lamps/pixel-dmd.toml"), PIXEL_MODULE)?;
     std::fs::copy(
         examples.join("models/car.gltf"),
         root.join("models/car.gltf"),

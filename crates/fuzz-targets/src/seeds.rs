@@ -82,6 +82,36 @@ pub fn scene() -> Vec<Vec<u8>> {
         };
         out.push(crate::scene::join(text.as_bytes(), &fragment));
     }
+    out.extend(adaptive_modules());
+    out
+}
+
+/// The bundled adaptive modules as fragments that a luminaire pair names as its `file`, so that
+/// the module text itself is mutated: paths point at the scratch folder's stand-in lamps, and
+/// the pixel lamp is shrunk to the fuzz budget's `max_pixels`.
+fn adaptive_modules() -> Vec<Vec<u8>> {
+    let top = format!(
+        "[[luminaire]]\nname = \"m\"\nfile = {:?}\nposition_m = [0.0, 0.5, 1.0]\npair = true\n",
+        crate::scene::FRAGMENT
+    );
+    let lamps = crate::repo_root().join("examples/lamps");
+    let mut out = Vec::new();
+    for (file, from, to) in [
+        (
+            "matrix-84.toml",
+            "\"matrix-84.ies\"",
+            "\"../../lamps/matrix-84.ies\"",
+        ),
+        ("pixel-dmd.toml", "[1600, 800]", "[160, 80]"),
+    ] {
+        let Ok(text) = std::fs::read_to_string(lamps.join(file)) else {
+            continue;
+        };
+        out.push(crate::scene::join(
+            top.as_bytes(),
+            text.replace(from, to).as_bytes(),
+        ));
+    }
     out
 }
 
