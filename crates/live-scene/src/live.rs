@@ -7,7 +7,7 @@ use photometry::IntensityDistribution;
 use photometry::adaptive::{AdaptiveError, AdaptiveState};
 use render_gpu::{
     Camera, FrameImages, GpuAdaptive, GpuContext, GpuMaterial, LampState, MaskShape, Readback,
-    RenderConfig, Renderer, Triangle,
+    RenderConfig, Renderer, SegmentLamp, Triangle,
 };
 use scene::{Euler, LampColor, LampId, Scene, VehicleId, VehiclePose};
 
@@ -27,18 +27,28 @@ pub struct LiveScene {
     triangles: Vec<Triangle>,
     materials: Vec<GpuMaterial>,
     profiles: Vec<IntensityDistribution>,
-    /// Profile index of each scene lamp (lamps sharing a distribution share a profile; an
-    /// adaptive lamp's profile is its mask's base, `render_gpu::mask`).
-    profile_of: Vec<usize>,
-    /// The masks of the adaptive lamps, in scene order of those lamps.
+    /// The renderer's lamps: first one per scene lamp, in scene order, then the further
+    /// segments of segmented lamps whose segments have files of their own (one renderer lamp per
+    /// segment, `render_gpu::GpuAdaptive::per_segment`).
+    gpu_lamps: Vec<GpuLamp>,
+    /// The masks of the adaptive lamps (`render_gpu::mask`).
     masks: Vec<MaskShape>,
-    /// Mask index of each scene lamp (None: a plain lamp).
-    mask_of: Vec<Option<usize>>,
-    /// Why the GPU renderer cannot render an adaptive lamp of the scene (returned by
-    /// [`Self::renderer`]).
-    unsupported: Option<String>,
     /// Each vehicle's `world_from_vehicle` when the triangles were taken (their bodies are there).
     built_world_from_vehicle: Vec<DMat4>,
+}
+
+/// One lamp of the renderer: which scene lamp (and segment) it draws, with which profile and
+/// mask.
+#[derive(Clone, Debug)]
+struct GpuLamp {
+    lamp: usize,
+    /// The segment of a segmented lamp drawn one renderer lamp per segment (its level scales
+    /// it); None: the whole lamp.
+    segment: Option<usize>,
+    /// Profile index (lamps sharing a distribution share a profile; an adaptive lamp's profile
+    /// is its mask's base or its segment's file).
+    profile: usize,
+    mask: Option<usize>,
 }
 
 impl LiveScene {
@@ -63,38 +73,57 @@ impl LiveScene {
             .map(GpuMaterial::from_scene)
             .collect();
         let mut distinct: Vec<Arc<IntensityDistribution>> = Vec::new();
-        let (mut masks, mut mask_of, mut unsupported) = (Vec::new(), Vec::new(), None);
-        let profile_of = scene
-            .lamps
-            .iter()
-            .map(|l| {
-                // an adaptive lamp renders as its mask's base times the mask
-                let base = match l
-                    .adaptive()
-                    .map(|a| GpuAdaptive::from_model(a.sampler.model()))
-                {
-                    Some(Ok(g)) => {
-                        mask_of.push(Some(masks.len()));
-                        masks.push(g.mask);
-                        g.base
-                    }
-                    Some(Err(e)) => {
-                        unsupported.get_or_insert(format!("lamp {:?}: {e}", l.name));
-                        mask_of.push(None);
-                        l.distribution.clone()
-                    }
-                    None => {
-                        mask_of.push(None);
-                        l.distribution.clone()
-                    }
-                };
-                let same = |a: &Arc<IntensityDistribution>| Arc::ptr_eq(a, &base) || **a == *base;
-                distinct.iter().position(same).unwrap_or_else(|| {
-                    distinct.push(base.clone());
-                    distinct.len() - 1
-                })
+        let mut profile = |d: &Arc<IntensityDistribution>| {
+            let same = |a: &Arc<IntensityDistribution>| Arc::ptr_eq(a, d) || **a == **d;
+            distinct.iter().position(same).unwrap_or_else(|| {
+                distinct.push(d.clone());
+                distinct.len() - 1
             })
-            .collect();
+        };
+        let mut masks: Vec<MaskShape> = Vec::new();
+        let mut push_mask = |m: Option<MaskShape>| {
+            m.map(|m| {
+                masks.push(m);
+                masks.len() - 1
+            })
+        };
+        let (mut gpu_lamps, mut further) = (Vec::new(), Vec::new());
+        for (i, l) in scene.lamps.iter().enumerate() {
+            let model = l.adaptive().map(|a| a.sampler.model());
+            let per_segment = model.and_then(GpuAdaptive::per_segment);
+            let masked = model.and_then(|m| GpuAdaptive::from_model(m).ok());
+            if let Some(segments) = per_segment {
+                for (k, s) in segments.into_iter().enumerate() {
+                    let g = GpuLamp {
+                        lamp: i,
+                        segment: Some(k),
+                        profile: profile(&s.distribution),
+                        mask: push_mask(s.window),
+                    };
+                    if k == 0 {
+                        gpu_lamps.push(g)
+                    } else {
+                        further.push(g)
+                    }
+                }
+            } else if let Some(g) = masked {
+                // an adaptive lamp renders as its mask's base times the mask
+                gpu_lamps.push(GpuLamp {
+                    lamp: i,
+                    segment: None,
+                    profile: profile(&g.base),
+                    mask: push_mask(Some(g.mask)),
+                });
+            } else {
+                gpu_lamps.push(GpuLamp {
+                    lamp: i,
+                    segment: None,
+                    profile: profile(&l.distribution),
+                    mask: None,
+                });
+            }
+        }
+        gpu_lamps.extend(further);
         Self {
             built_world_from_vehicle: scene
                 .vehicles
@@ -104,10 +133,8 @@ impl LiveScene {
             profiles: distinct.iter().map(|a| (**a).clone()).collect(),
             triangles,
             materials,
-            profile_of,
+            gpu_lamps,
             masks,
-            mask_of,
-            unsupported,
             scene,
         }
     }
@@ -130,9 +157,6 @@ impl LiveScene {
     /// Builds a renderer for this scene (`cfg` gives its size, variant, shadows); its
     /// environment is the scene's.
     pub fn renderer(&self, ctx: &GpuContext, cfg: RenderConfig) -> Result<Renderer, LiveError> {
-        if let Some(why) = &self.unsupported {
-            return Err(render_gpu::GpuError::Config(why.clone()).into());
-        }
         let mut r = Renderer::with_masks(
             ctx,
             cfg,
@@ -140,28 +164,33 @@ impl LiveScene {
             &self.materials,
             &self.profiles,
             &self.masks,
-            self.scene.lamps.len(),
+            self.gpu_lamps.len(),
         )?;
         r.set_environment(self.scene.environment);
         Ok(r)
     }
 
-    /// Every lamp's state now, in scene order (the renderer's lamp frame is the photometric
-    /// frame: `world_from_photometric = photometric_from_world⁻¹`, which includes any frame
-    /// override).
+    /// Every renderer lamp's state now: one per scene lamp in scene order, then the further
+    /// segments of segmented lamps drawn one lamp per segment (module doc of
+    /// `render_gpu::mask`). The renderer's lamp frame is the photometric frame
+    /// (`world_from_photometric = photometric_from_world⁻¹`, which includes any frame override).
     pub fn lamp_states(&self) -> Vec<LampState> {
-        self.scene
-            .lamps
+        self.gpu_lamps
             .iter()
-            .zip(&self.profile_of)
-            .zip(&self.mask_of)
-            .map(|((l, &profile), &mask)| LampState {
-                world_from_lamp: DAffine3::from_mat4(l.photometric_from_world().inverse()),
-                profile,
-                rgb: l.rgb(),
-                scale: l.intensity_scale(),
-                vehicle: l.vehicle.map(|v| v as u32),
-                mask,
+            .map(|g| {
+                let l = &self.scene.lamps[g.lamp];
+                let level = match (g.segment, l.adaptive().map(|a| &a.state)) {
+                    (Some(k), Some(AdaptiveState::Levels(levels))) => levels[k] as f64,
+                    _ => 1.0,
+                };
+                LampState {
+                    world_from_lamp: DAffine3::from_mat4(l.photometric_from_world().inverse()),
+                    profile: g.profile,
+                    rgb: l.rgb(),
+                    scale: l.intensity_scale() * level,
+                    vehicle: l.vehicle.map(|v| v as u32),
+                    mask: g.mask,
+                }
             })
             .collect()
     }
@@ -185,9 +214,14 @@ impl LiveScene {
     /// uploaded where they changed) and vehicle body's.
     pub fn upload(&self, renderer: &mut Renderer) -> Result<(), LiveError> {
         renderer.set_lamps(&self.lamp_states())?;
-        for (l, mask) in self.scene.lamps.iter().zip(&self.mask_of) {
-            if let (Some(a), Some(k)) = (l.adaptive(), *mask) {
-                renderer.set_adaptive_state(k, &a.state)?;
+        for g in &self.gpu_lamps {
+            match (g.mask, g.segment, self.scene.lamps[g.lamp].adaptive()) {
+                (Some(k), None, Some(a)) => renderer.set_adaptive_state(k, &a.state)?,
+                // a segment's window: one cell at 1, its level is in the lamp's scale
+                (Some(k), Some(_), _) => {
+                    renderer.set_adaptive_state(k, &SegmentLamp::window_state())?
+                }
+                _ => {}
             }
         }
         renderer.set_vehicle_transforms(&self.vehicle_motions())?;

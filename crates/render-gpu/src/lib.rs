@@ -56,7 +56,7 @@ pub use context::{GpuContext, test_context};
 pub use geometry::Triangle;
 pub use light_data::build_maps;
 pub use map::MapSpec;
-pub use mask::{GpuAdaptive, MaskShape};
+pub use mask::{GpuAdaptive, MaskShape, SegmentLamp};
 pub use materials::GpuMaterial;
 pub use records::MAX_MOVING_VEHICLES;
 pub use renderer::{LampState, MemoryReport, Renderer};

@@ -15,8 +15,14 @@
 //!   the windows (overlapping, with gaps, of any size). The shader finds a cell with the bin
 //!   tables of the `direct` variant (`light_data::angle_bins`: one load and a short scan per
 //!   axis). The levels are rasterised into the cells (a few hundred values) when they change.
-//! - **Segments with files of their own** are refused (`GpuError::Config`): they are not a
-//!   product of one base and a mask; the CPU reference renders them.
+//! - **Segments with files of their own** are not a product of one base and a mask: they render
+//!   as one renderer lamp per segment ([`GpuAdaptive::per_segment`]), each with the segment's
+//!   file as its profile, its window as a one-cell mask and `level · scale` as its scale, so a
+//!   new set of levels is a write of the lamp records only, and a segment at level 0 is not
+//!   drawn (lamps that are off are not uploaded). Exact in every variant; the cost is one lamp
+//!   lookup per pixel per lit segment, and one profile per distinct segment file (in map2d a
+//!   32 MiB candela map each with the default map). The live path does this
+//!   (`live_scene::LiveScene`); [`GpuAdaptive::from_model`] refuses such a model.
 //!
 //! The mask multiplies the profile lookup of every variant (direct, map2d, volume3d), so each
 //! variant's accuracy is that of its plain lamps. A new command reaches the GPU through
@@ -85,9 +91,9 @@ impl GpuAdaptive {
                     .find(|s| !(Arc::ptr_eq(&s.distribution, file) || *s.distribution == **file))
                 {
                     return Err(GpuError::Config(format!(
-                        "segment {:?} has a photometry file of its own: the GPU renderer takes \
-                         segmented lamps whose segments are windows of one file (render this lamp \
-                         with the CPU reference)",
+                        "segment {:?} has a photometry file of its own: a mask takes segments \
+                         that are windows of one file (render such a lamp as one lamp per \
+                         segment, GpuAdaptive::per_segment)",
                         s.name
                     )));
                 }
@@ -131,6 +137,52 @@ impl GpuAdaptive {
                 })
             }
         }
+    }
+}
+
+/// One renderer lamp of a segment with a photometry file of its own
+/// ([`GpuAdaptive::per_segment`]).
+#[derive(Clone, Debug)]
+pub struct SegmentLamp {
+    /// The segment's light at level 1 (its profile).
+    pub distribution: Arc<IntensityDistribution>,
+    /// Its window as a one-cell mask, commanded by [`SegmentLamp::window_state`]; None: the
+    /// whole file.
+    pub window: Option<MaskShape>,
+}
+
+impl SegmentLamp {
+    /// The command of a window mask: its one cell at 1 (the level goes into the lamp's scale).
+    pub fn window_state() -> AdaptiveState {
+        AdaptiveState::Levels(vec![1.0])
+    }
+}
+
+impl GpuAdaptive {
+    /// A segmented lamp whose segments do not share one file, as one renderer lamp per segment
+    /// (module doc): the segment's file as its profile, its window as a one-cell mask and its
+    /// level times the lamp's scale as its scale. None for a model that
+    /// [`GpuAdaptive::from_model`] renders as one masked lamp.
+    pub fn per_segment(model: &AdaptiveModel) -> Option<Vec<SegmentLamp>> {
+        let AdaptiveModel::Segmented(segments) = model else {
+            return None;
+        };
+        if GpuAdaptive::from_model(model).is_ok() {
+            return None;
+        }
+        Some(
+            segments
+                .iter()
+                .map(|s| SegmentLamp {
+                    distribution: s.distribution.clone(),
+                    window: s.window.map(|w| MaskShape::Cells {
+                        h_edges_deg: vec![w.h_min_deg, w.h_max_deg],
+                        v_edges_deg: vec![w.v_min_deg, w.v_max_deg],
+                        segments: vec![[0, 1, 0, 1]],
+                    }),
+                })
+                .collect(),
+        )
     }
 }
 
@@ -553,9 +605,28 @@ mod tests {
         let model = AdaptiveModel::segmented(vec![seg("s0", ramp()), seg("s1", other)]).unwrap();
         let e = GpuAdaptive::from_model(&model).unwrap_err().to_string();
         assert!(e.contains("\"s1\"") && e.contains("one file"), "{e}");
-        // equal files that are separate allocations count as one file
+        // ... and render as one lamp per segment, a window as a one-cell mask at 1
+        let lamps = GpuAdaptive::per_segment(&model).expect("per segment");
+        assert_eq!(lamps.len(), 2);
+        assert!(lamps.iter().all(|l| l.window.is_none()));
+        let windowed = AdaptiveModel::segmented(vec![
+            Segment {
+                window: window([-2.0, 3.0], [-1.0, 1.0]),
+                ..seg("w", ramp())
+            },
+            seg("s1", ramp().scaled(0.5).into()),
+        ])
+        .unwrap();
+        let lamps = GpuAdaptive::per_segment(&windowed).unwrap();
+        let mask = lamps[0].window.as_ref().unwrap();
+        let state = SegmentLamp::window_state();
+        assert_eq!(mask.values(&state).unwrap()[..], [1.0]);
+        assert_eq!(mask.transmission(&state, 2.9, 0.5), 1.0);
+        assert_eq!(mask.transmission(&state, 3.0, 0.5), 0.0);
+        // equal files that are separate allocations count as one file: one masked lamp
         let model = AdaptiveModel::segmented(vec![seg("s0", ramp()), seg("s1", ramp())]).unwrap();
         assert!(GpuAdaptive::from_model(&model).is_ok());
+        assert!(GpuAdaptive::per_segment(&model).is_none());
     }
 
     #[test]

@@ -213,31 +213,71 @@ fn commands_reach_the_gpu_through_the_live_scene_every_frame() {
     assert!(live.set_lamp_adaptive_state(0, checkerboard(8, 0)).is_err());
 }
 
-/// A segmented lamp whose segments have files of their own is refused by the GPU renderer with
-/// the lamp and segment named, not rendered wrong.
-#[test]
-fn segments_with_files_of_their_own_are_a_clear_error() {
-    let Some(ctx) = test_context() else { return };
-    let mut scene = adaptive_scene();
-    let seg = |name: &str, d: IntensityDistribution| Segment {
+/// `scene` with lamp 2 replaced by a segmented lamp whose segments have files of their own: a
+/// low beam windowed to H < 0, a high beam windowed to H ≥ 0, a whole fog lamp.
+pub fn with_per_file_segments(mut scene: Scene) -> Scene {
+    let seg = |name: &str, d: IntensityDistribution, w: Option<([f64; 2], [f64; 2])>| Segment {
         name: name.into(),
         distribution: Arc::new(d),
-        window: None,
+        window: w.map(|(h, v)| HvWindow::new(h, v).unwrap()),
     };
     let model = AdaptiveModel::segmented(vec![
-        seg("left", photometry::synth::low_beam()),
-        seg("right", photometry::synth::high_beam()),
+        seg(
+            "left",
+            photometry::synth::low_beam(),
+            Some(([-30.0, 0.0], [-10.0, 5.0])),
+        ),
+        seg(
+            "right",
+            photometry::synth::high_beam(),
+            Some(([0.0, 20.0], [-5.0, 5.0])),
+        ),
+        seg("fog", photometry::synth::fog(), None),
     ])
     .unwrap();
     let l = scene.lamps.remove(2);
     scene.lamps.push(l.with_adaptive(model));
-    let live = LiveScene::new(scene);
-    let e = live
-        .renderer(&ctx, RenderConfig::default())
-        .err()
-        .expect("refused")
-        .to_string();
-    assert!(e.contains("\"low beam\"") && e.contains("\"right\""), "{e}");
+    scene
+}
+
+/// A segmented lamp whose segments have files of their own (a windowed low beam, a windowed
+/// high beam, a whole fog lamp) renders as one renderer lamp per segment, each scaled by its
+/// level, in direct and map2d; new levels reach the next frame.
+#[test]
+fn segments_with_files_of_their_own_render_one_lamp_each() {
+    let Some(ctx) = test_context() else { return };
+    let mut live = LiveScene::new(with_per_file_segments(adaptive_scene()));
+    let states = live.lamp_states();
+    assert_eq!(
+        states.len(),
+        5,
+        "three scene lamps, two of them further segments"
+    );
+    for variant in [Variant::Direct, Variant::Map2d] {
+        let cfg = RenderConfig {
+            width: 320,
+            height: 180,
+            variant,
+            shadows: false,
+            ..Default::default()
+        };
+        let mut r = live.renderer(&ctx, cfg).unwrap();
+        let camera = Camera::from_view(&live.scene().views[0], 320, 180);
+        for levels in [vec![1.0, 0.5, 0.0], vec![0.2, 1.0, 1.0]] {
+            live.set_lamp_adaptive_state(2, AdaptiveState::Levels(levels))
+                .unwrap();
+            let img = live.render(&mut r, camera, Readback::Full).unwrap();
+            let ((med, p99), n, spurious) = compare(&live, &img);
+            eprintln!(
+                "per-segment lamps {}: median {med:.2e} p99 {p99:.2e} over {n} px, {spurious} px \
+                 lit on the GPU only",
+                variant.name()
+            );
+            assert!(n > 3000, "{n} px");
+            assert!(med < 0.01 && p99 < 0.05, "median {med} p99 {p99}");
+            assert!(spurious <= n / 1000, "{spurious} of {n}");
+        }
+    }
 }
 
 /// The benchmark's adaptive pairs: 84 segments and 1600 × 800 pixels per lamp, commanded every

@@ -255,6 +255,27 @@ fn adaptive_lamps_all_variants() {
     );
 }
 
+/// A segmented lamp whose segments have files of their own (rendered one lamp per segment),
+/// levels 1, 0.5 and 0.
+#[test]
+fn adaptive_segments_with_files_of_their_own() {
+    let Some(ctx) = test_context() else { return };
+    let mut scene = crate::adaptive::with_per_file_segments(crate::adaptive::adaptive_scene());
+    scene
+        .set_lamp_adaptive_state(
+            2,
+            photometry::adaptive::AdaptiveState::Levels(vec![1.0, 0.5, 0.0]),
+        )
+        .unwrap();
+    parity_of(
+        &ctx,
+        "per-file segments (in code)",
+        &scene,
+        "driver",
+        &[(Variant::Direct, true), (Variant::Map2d, true)],
+    );
+}
+
 /// The bundled oncoming-traffic ADB scene (84-segment matrix high beams loaded from
 /// examples/lamps/matrix-84.toml, low beams, an oncoming car) with a band of segments off and
 /// others dimmed, as the example's law would command them.
