@@ -11,6 +11,17 @@ use pyo3::prelude::*;
 
 use crate::{NightdriveError, py_err};
 
+/// `aim` as the CLI's `--aim` names it ("as-is" is "as-installed").
+pub fn aim_mode(aim: &str) -> PyResult<AimMode> {
+    match aim {
+        "as-is" | "as-installed" => Ok(AimMode::AsIs),
+        "regulation" => Ok(AimMode::Regulation),
+        other => Err(NightdriveError::new_err(format!(
+            "aim: expected \"as-is\", \"as-installed\" or \"regulation\", found {other:?}"
+        ))),
+    }
+}
+
 /// The JSON of `nightdrive check LAMP [LAMP2] --regulation NAME --json`, with `aim` "as-is"
 /// (also "as-installed") or "regulation", `lht` for a left-hand-traffic lamp, `conditions` the
 /// table's stated conditions and `aim_from` the lamp files whose aim is kept.
@@ -31,15 +42,7 @@ pub fn check_json(
             lamps.len()
         )));
     }
-    let mode = match aim {
-        "as-is" | "as-installed" => AimMode::AsIs,
-        "regulation" => AimMode::Regulation,
-        other => {
-            return Err(NightdriveError::new_err(format!(
-                "aim: expected \"as-is\" or \"regulation\", found {other:?}"
-            )));
-        }
-    };
+    let mode = aim_mode(aim)?;
     if !aim_from.is_empty() && (mode != AimMode::Regulation || aim_from.len() != lamps.len()) {
         return Err(NightdriveError::new_err(
             "aim_from needs aim=\"regulation\" and one lamp file per lamp checked",

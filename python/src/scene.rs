@@ -50,6 +50,21 @@ impl Scene {
         })
     }
 
+    /// A vehicle's lamps of `group`, switched on (`analysis::scene_source::vehicle_lamps`);
+    /// the vehicle named, else the first.
+    fn group_lamps(
+        &self,
+        vehicle: Option<&str>,
+        group: &str,
+    ) -> PyResult<Vec<analysis::scene_source::VehicleLamp>> {
+        let v = match vehicle {
+            Some(name) => self.vehicle(name)?,
+            None => 0,
+        };
+        analysis::scene_source::vehicle_lamps(&self.scene, v, group)
+            .map_err(|e| err(format!("{}: {e}", self.path.display())))
+    }
+
     /// The named view, else "driver", else the first (as `nightdrive render` picks).
     fn view(&self, name: Option<&str>) -> PyResult<scene::View> {
         let names = || self.scene.view_names().join(", ");
@@ -340,6 +355,84 @@ impl Scene {
         let scene = &self.scene;
         let values = py.detach(|| PreparedScene::new(scene).grid_illuminance_lx(&plane));
         values.into_pyarray(py).reshape([nv, nu])
+    }
+
+    /// Seeing distance, eye glare and oncoming veil (`analysis::sensitivity::driving_metrics`,
+    /// as `nightdrive report` computes them) of a vehicle's lamps of `group`, switched on, as
+    /// JSON: in the vehicle frame, on the IIHS roads (straight, left and right curves).
+    #[pyo3(signature = (vehicle, group))]
+    fn driving_metrics_json(
+        &self,
+        py: Python<'_>,
+        vehicle: Option<&str>,
+        group: &str,
+    ) -> PyResult<String> {
+        let lamps = self.group_lamps(vehicle, group)?;
+        py.detach(|| {
+            let at: Vec<analysis::sensitivity::LampAt<'_>> = lamps
+                .iter()
+                .map(|l| analysis::sensitivity::LampAt {
+                    source: l as &dyn analysis::source::HvSource,
+                    position_m: l.position_in_vehicle_m(),
+                })
+                .collect();
+            let m = analysis::sensitivity::driving_metrics(
+                &at,
+                &analysis::seeing::SeeingSetup::default(),
+                &analysis::glare::GlareSetup::default(),
+                &analysis::seeing::Road::iihs(),
+            );
+            serde_json::to_string(&m).map_err(py_err)
+        })
+    }
+
+    /// A vehicle's lamps of `group` (one, or a left/right pair), switched on, against a
+    /// regulation's table as JSON (`analysis::check::CheckReport`): `aim` "as-installed" (the
+    /// scene's mounting) or "regulation" (virtual aiming), H-V in the vehicle frame.
+    #[pyo3(signature = (vehicle, group, regulation, aim))]
+    fn check_json(
+        &self,
+        py: Python<'_>,
+        vehicle: Option<&str>,
+        group: &str,
+        regulation: &str,
+        aim: &str,
+    ) -> PyResult<String> {
+        let mode = crate::check::aim_mode(aim)?;
+        let lamps = self.group_lamps(vehicle, group)?;
+        if lamps.len() > 2 {
+            return Err(err(format!(
+                "group {group:?} has {} lamps; a check takes one lamp or a left/right pair",
+                lamps.len()
+            )));
+        }
+        py.detach(|| {
+            let reg = analysis::regulation::lookup(regulation).map_err(py_err)?;
+            let refs: Vec<&dyn analysis::source::HvSource> = lamps
+                .iter()
+                .map(|l| l as &dyn analysis::source::HvSource)
+                .collect();
+            let mut r = analysis::check::run_check_aimed_by(&reg, &refs, mode, &[]);
+            if mode == analysis::check::AimMode::AsIs {
+                r.aim.mode = "as-installed".into();
+            }
+            serde_json::to_string(&r).map_err(py_err)
+        })
+    }
+
+    /// Replaces a lamp's photometry with the file at `path` (its placement, aim and state kept).
+    fn set_lamp_file(&mut self, py: Python<'_>, lamp: &str, path: PathBuf) -> PyResult<()> {
+        let id = self.lamp(lamp)?;
+        let file = py.detach(|| photometry::load_file(&path)).map_err(py_err)?;
+        let l = &mut self.scene.lamps[id];
+        l.flux_lm = Some(file.distribution.flux_lm());
+        l.distribution = std::sync::Arc::new(file.distribution);
+        l.tilt = file.tilt.map(std::sync::Arc::new);
+        l.file = path;
+        // The setter recomputes what derives from the photometry (the tilt factor).
+        let aim = l.aim();
+        self.scene.set_lamp_aim(id, aim);
+        Ok(())
     }
 
     fn __repr__(&self) -> String {

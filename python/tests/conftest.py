@@ -74,3 +74,17 @@ def cli() -> Cli:
             pytest.fail(msg)
         pytest.skip(msg)
     return Cli(path)
+
+
+def need(module: str):
+    """Imports an optional test dependency (pandas, distributed): skipped loudly without it, or
+    a failure under NIGHTDRIVE_REQUIRE_ALL=1."""
+    import importlib
+
+    try:
+        return importlib.import_module(module)
+    except ImportError as e:
+        msg = f"{module} is not installed (pip install './python[study]'): {e}"
+        if os.environ.get("NIGHTDRIVE_REQUIRE_ALL") == "1":
+            pytest.fail(msg)
+        pytest.skip(msg, allow_module_level=True)

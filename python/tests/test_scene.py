@@ -120,3 +120,34 @@ def test_gpu_render_matches_the_cpu_reference():
     assert np.percentile(rel, 99) < 0.01, np.percentile(rel, 99)
     auto = scene.render(view="top", quantity="illuminance", width=80)
     assert scene.last_backend == "gpu" and np.array_equal(auto, gpu)
+
+
+@pytest.mark.parametrize("aim", ["regulation", "as-installed"])
+def test_scene_check_equals_the_cli(cli, aim):
+    want = cli.json("check", COUNTRY, "--regulation", "r149-00-b", "--aim", aim, "--json")
+    got = nightdrive.Scene.load(COUNTRY).check("r149-00-b", aim=aim)
+    # The CLI adds a note naming the scene's lamps; everything else is the same report.
+    want["aim"]["notes"] = [n for n in want["aim"]["notes"] if not n.startswith("scene lamps:")]
+    if not want["aim"]["notes"]:
+        del want["aim"]["notes"]
+    assert got == want
+
+
+def test_driving_metrics_follow_the_aim():
+    scene = nightdrive.Scene.load(COUNTRY)
+    before = scene.driving_metrics()
+    for name in ("ego/low-beam-left", "ego/low-beam-right"):
+        y, p, r = scene.lamp_state(name)["aim_deg"]
+        scene.set_lamp(name, aim_deg=(y, p + 1.0, r))
+    after = scene.driving_metrics()
+
+    def seeing(m):
+        row = next(s for s in m["seeing"] if s["road"] == "straight" and s["edge"] == "Right")
+        return dict(map(tuple, row["distances_m"]))[5.0]
+
+    assert 20.0 < seeing(after) < seeing(before) < 400.0
+    # Replacing the lamps' photometry with the same file changes nothing.
+    scene2 = nightdrive.Scene.load(COUNTRY)
+    for name in ("ego/low-beam-left", "ego/low-beam-right"):
+        scene2.set_lamp_file(name, scene2.lamp_state(name)["file"])
+    assert scene2.driving_metrics() == before

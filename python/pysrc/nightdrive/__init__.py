@@ -367,6 +367,38 @@ class Scene:
         self._ops.append(("set_group", (group, bool(on)), {}))
         return n
 
+    def set_lamp_file(self, lamp: str, path: PathLike) -> None:
+        """Replaces a lamp's photometry with another file (IES or EULUMDAT); its placement,
+        aim and state are kept."""
+        self._raw.set_lamp_file(lamp, os.fspath(path))
+        self._ops.append(("set_lamp_file", (lamp, os.fspath(path)), {}))
+
+    def driving_metrics(self, group: str = "low-beam", vehicle: Optional[str] = None) -> dict:
+        """Seeing distance, eye glare and oncoming veil of a vehicle's lamps of ``group``
+        (switched on), as ``nightdrive report`` computes them: in the vehicle frame, on the
+        IIHS roads (straight, left and right curves), no occlusion.
+
+        ``seeing``: ``[{road, edge, distances_m: [[threshold_lx, m or None]]}]`` (5, 3, 1 lx,
+        sensors 0.25 m high facing the vehicle); ``glare``: ``[{road, max_lx, max_at_m,
+        profile}]`` (illuminance at the oncoming driver's eye, 1.1 m high, 30–300 m);
+        ``veil``: ``[{distance_m, l_veil_cd_m2, ti_pct, ...}]`` (the own driver facing an
+        oncoming car with the same lamps)."""
+        return json.loads(self._raw.driving_metrics_json(vehicle, group))
+
+    def check(
+        self,
+        regulation: str = "r149-00-b",
+        group: str = "low-beam",
+        vehicle: Optional[str] = None,
+        aim: str = "regulation",
+    ) -> dict:
+        """A vehicle's lamps of ``group`` (one, or a left/right pair, switched on) against a
+        regulation's table, in the vehicle's H-V system: ``aim`` "regulation" (re-aimed by
+        virtual aiming, as ``nightdrive check SCENE`` does by default) or "as-installed" (the
+        scene's mounting and the aim set on the lamps). The CLI's JSON keys (its ``aim.notes``
+        about the scene's lamps are left out)."""
+        return json.loads(self._raw.check_json(vehicle, group, regulation, aim))
+
     def render(
         self,
         view: Optional[str] = None,

@@ -130,6 +130,16 @@ class Scene:
         aim_deg: Optional[Sequence[float]] = None,
     ) -> None: ...
     def set_group(self, group: str, on: bool) -> int: ...
+    def set_lamp_file(self, lamp: str, path: PathLike) -> None: ...
+    def driving_metrics(self, group: str = "low-beam", vehicle: Optional[str] = None) -> dict[str, Any]:
+        """Seeing distance (m), eye glare (lx) and oncoming veil (cd/m², TI %)."""
+    def check(
+        self,
+        regulation: str = "r149-00-b",
+        group: str = "low-beam",
+        vehicle: Optional[str] = None,
+        aim: str = "regulation",
+    ) -> dict[str, Any]: ...
     def render(
         self,
         view: Optional[str] = None,
