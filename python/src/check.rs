@@ -74,3 +74,13 @@ pub fn check_json(
         serde_json::to_string(&report).map_err(py_err)
     })
 }
+
+/// "passing" or "driving": the beam a regulation's table is for.
+#[pyfunction]
+pub fn regulation_beam(regulation: &str) -> PyResult<&'static str> {
+    let reg = regulation::lookup(regulation).map_err(py_err)?;
+    Ok(match reg.beam {
+        regulation::Beam::Passing => "passing",
+        regulation::Beam::Driving => "driving",
+    })
+}

@@ -146,6 +146,7 @@ fn _nightdrive(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(lamp::load, m)?)?;
     m.add_function(wrap_pyfunction!(lux, m)?)?;
     m.add_function(wrap_pyfunction!(check::check_json, m)?)?;
+    m.add_function(wrap_pyfunction!(check::regulation_beam, m)?)?;
     m.add_function(wrap_pyfunction!(color_json, m)?)?;
     Ok(())
 }

@@ -39,3 +39,14 @@ def test_unknown_regulation_lists_the_known_ones():
         nightdrive.check(LOW_BEAM, regulation="r999")
     with pytest.raises(nightdrive.NightdriveError, match="aim"):
         nightdrive.check(LOW_BEAM, aim="sideways")
+
+
+@pytest.mark.parametrize("args, kwargs", [([], {}), (["--aim", "as-installed"], {"aim": "as-installed"})])
+def test_a_scene_file_is_checked_as_the_cli_checks_it(cli, args, kwargs):
+    scene = EXAMPLES / "scenes" / "country-road.toml"
+    want = cli.json("check", scene, "--regulation", "r149-00-driving-b", "--json", *args)
+    got = nightdrive.check(scene, regulation="r149-00-driving-b", **kwargs)
+    want["aim"]["notes"] = [n for n in want["aim"].get("notes", []) if not n.startswith("scene lamps:")]
+    if not want["aim"]["notes"]:
+        del want["aim"]["notes"]
+    assert got == want

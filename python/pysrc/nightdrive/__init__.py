@@ -224,7 +224,7 @@ def lux(
 def check(
     lamp: Union[PathLike, Lamp, Sequence[Union[PathLike, Lamp]]],
     regulation: str = "r149-00-b",
-    aim: str = "as-is",
+    aim: Optional[str] = None,
     lht: bool = False,
     conditions: Sequence[str] = (),
     aim_from: Sequence[Union[PathLike, Lamp]] = (),
@@ -232,13 +232,26 @@ def check(
     """A lamp file, or a left + right pair, against a regulation's test table: the JSON of
     ``nightdrive check LAMP [LAMP2] --regulation NAME --json`` as dicts and lists.
 
-    ``aim``: "as-is" (the file's own aim) or "regulation" (virtual aiming as the table says).
+    ``aim``: "as-is" (the file's own aim; the default for lamp files) or "regulation" (virtual
+    aiming as the table says). A scene file (``.toml``) checks its first vehicle's lamps of the
+    table's beam (low-beam or high-beam), re-aimed by virtual aiming unless
+    ``aim="as-installed"``, as :meth:`Scene.check`.
     ``lht`` mirrors the table for left-hand traffic; ``conditions`` are the table's stated
     conditions (``nightdrive check --list``); ``aim_from`` the lamp files whose aim is kept
     (R123 Classes V, E, W). ``result["items"]`` goes straight into ``pandas.DataFrame``;
     ``result["pass"]`` is the verdict. Angles in degrees, intensities in cd.
     """
     lamps = [lamp] if isinstance(lamp, (str, os.PathLike, Lamp)) else list(lamp)
+    if len(lamps) == 1 and not isinstance(lamps[0], Lamp):
+        if os.fspath(lamps[0]).lower().endswith(".toml"):
+            # A scene: its first vehicle's lamps of the regulation's beam, re-aimed as the
+            # regulation measures them unless aim="as-installed" (as `nightdrive check SCENE`).
+            if lht or conditions or aim_from:
+                raise NightdriveError("a scene's check takes no lht, conditions or aim_from")
+            beam = _nightdrive.regulation_beam(regulation)
+            group = "high-beam" if beam == "driving" else "low-beam"
+            mode = "regulation" if aim is None else aim
+            return Scene.load(lamps[0]).check(regulation, group=group, aim=mode)
 
     def path(x: Union[PathLike, Lamp]) -> str:
         return os.fspath(x.file) if isinstance(x, Lamp) else os.fspath(x)
@@ -246,7 +259,7 @@ def check(
     text = _nightdrive.check_json(
         [path(x) for x in lamps],
         regulation,
-        aim,
+        "as-is" if aim is None else aim,
         bool(lht),
         [str(c) for c in conditions],
         [path(x) for x in aim_from],

@@ -79,7 +79,7 @@ def lux(
 def check(
     lamp: Union[PathLike, Lamp, Sequence[Union[PathLike, Lamp]]],
     regulation: str = "r149-00-b",
-    aim: str = "as-is",
+    aim: Optional[str] = None,
     lht: bool = False,
     conditions: Sequence[str] = (),
     aim_from: Sequence[Union[PathLike, Lamp]] = (),
