@@ -82,8 +82,14 @@ fn lux<'py>(
             .enumerate()
             .filter_map(|(k, out)| {
                 let base = k * CHUNK_ROWS;
-                for (i, o) in out.iter_mut().enumerate() {
-                    let (p, n) = (&p[3 * (base + i)..], &n[3 * (base + i)..]);
+                let rows = 3 * base..3 * (base + out.len());
+                let (p, n) = (&p[rows.clone()], &n[rows]);
+                for (i, ((o, p), n)) in out
+                    .iter_mut()
+                    .zip(p.chunks_exact(3))
+                    .zip(n.chunks_exact(3))
+                    .enumerate()
+                {
                     match meter.lux_at(DVec3::new(p[0], p[1], p[2]), DVec3::new(n[0], n[1], n[2])) {
                         Ok(e) => *o = e,
                         Err(msg) => return Some((base + i, msg)),
