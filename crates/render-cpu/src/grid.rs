@@ -225,4 +225,46 @@ mod tests {
             "{inside} inside, {outside} outside"
         );
     }
+
+    #[test]
+    fn a_pixel_lamp_lights_the_road_through_its_image() {
+        let mut s = lamp_scene("../lamps/pixel-dmd.toml");
+        // Clear everywhere but a block of pixels: columns 800…879 (H 0…0.7°), rows 560…639
+        // (V −1.4…−2.1°), which a road 0.68 m below sees 18.5…27.8 m ahead.
+        let (w, h) = (1600usize, 800usize);
+        let mut pixels = vec![1.0f32; w * h];
+        for j in 560..640 {
+            for i in 800..880 {
+                pixels[j * w + i] = 0.0;
+            }
+        }
+        s.set_lamp_adaptive_state(0, AdaptiveState::Pixels(pixels.into()))
+            .unwrap();
+        let lamp = &PreparedScene::new(&s).lamps[0];
+        let e = |x: f64, y: f64| {
+            let p = SurfacePoint {
+                point_m: DVec3::new(x, y, 0.0),
+                normal: DVec3::Z,
+                triangle: None,
+            };
+            lamp_illuminance_lx(lamp, &p, None)
+        };
+        // Uniform 50 000 cd inside the window: E = 50 000 · cos α / r² with cos α = 0.68 / r.
+        let closed = |x: f64, y: f64| {
+            let r = (x * x + y * y + HEIGHT_M * HEIGHT_M).sqrt();
+            50_000.0 * HEIGHT_M / r.powi(3)
+        };
+        // 22 m ahead, 0.1 m right: H 0.26°, V −1.77°, inside the dark block.
+        assert_eq!(e(22.0, -0.1), 0.0);
+        // 0.1 m left (H −0.26°), nearer (V −3.24°) and farther (V −1.30°): lit, exactly.
+        for (x, y) in [(22.0, 0.1), (12.0, -0.1), (30.0, -0.1)] {
+            let (got, want) = (e(x, y), closed(x, y));
+            assert!(
+                (got - want).abs() <= 1e-12 * want,
+                "({x}, {y}): {got} lx, closed form {want} lx"
+            );
+        }
+        // Below the window (V −3.89° at 10 m, the window ends at −3.5°): dark.
+        assert_eq!(e(10.0, 0.0), 0.0);
+    }
 }
