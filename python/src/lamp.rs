@@ -224,6 +224,59 @@ impl Lamp {
         .into_pyarray(py))
     }
 
+    /// The measuring screen (`analysis::screen::sample_screen`, as `nightdrive screen`):
+    /// `quantity` "cd" (intensity) or "lx" (illuminance on a flat screen `distance_m` ahead) on
+    /// H-V nodes from `h_range_deg` and `v_range_deg` every `step_deg`; returns the H and V axes
+    /// (degrees) and the (nv, nh) values.
+    #[allow(clippy::type_complexity)] // the three arrays Python unpacks
+    fn screen_raw<'py>(
+        &self,
+        py: Python<'py>,
+        h_range_deg: (f64, f64),
+        v_range_deg: (f64, f64),
+        step_deg: f64,
+        quantity: &str,
+        distance_m: f64,
+    ) -> PyResult<(
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, numpy::PyArray2<f64>>,
+    )> {
+        use analysis::screen::{Quantity, sample_screen};
+        let q = match quantity {
+            "cd" => Quantity::Cd,
+            "lx" => Quantity::Lx,
+            other => {
+                return Err(NightdriveError::new_err(format!(
+                    "quantity: expected \"cd\" or \"lx\", found {other:?}"
+                )));
+            }
+        };
+        let ok = |r: (f64, f64)| r.0.is_finite() && r.1.is_finite() && r.0 < r.1;
+        if !(ok(h_range_deg) && ok(v_range_deg)) {
+            return Err(NightdriveError::new_err(
+                "h_range_deg, v_range_deg: expected finite (low, high) with low < high",
+            ));
+        }
+        let nodes = ((h_range_deg.1 - h_range_deg.0) / step_deg + 1.0)
+            * ((v_range_deg.1 - v_range_deg.0) / step_deg + 1.0);
+        if !(step_deg > 0.0 && nodes <= 20e6) {
+            return Err(NightdriveError::new_err(format!(
+                "step_deg: expected > 0 and at most 20 million nodes, found {step_deg}"
+            )));
+        }
+        if !(distance_m > 0.0 && distance_m.is_finite()) {
+            return Err(NightdriveError::new_err(format!(
+                "distance_m: expected a distance > 0, found {distance_m}"
+            )));
+        }
+        let s = &self.sampler;
+        let g = py.detach(|| sample_screen(s, h_range_deg, v_range_deg, step_deg, q, distance_m));
+        let (nh, nv) = (g.h_deg.len(), g.v_deg.len());
+        let values = numpy::PyArrayMethods::reshape(&g.values.into_pyarray(py), [nv, nh])?;
+        Ok((g.h_deg.into_pyarray(py), g.v_deg.into_pyarray(py), values))
+    }
+
     /// Luminous flux, lm (same as `flux_lm`).
     fn flux(&self) -> f64 {
         self.file.distribution.flux_lm()

@@ -83,3 +83,20 @@ def test_lamps_pickle_as_their_path():
     assert back.file == lamp.file
     assert back.flux() == lamp.flux()
     assert back.sample(1.0, -1.0) == lamp.sample(1.0, -1.0)
+
+
+def test_screen_is_the_sampled_intensity_and_the_inverse_square_law():
+    lamp = nightdrive.load(LOW_BEAM)
+    sc = lamp.screen(h_range_deg=(-10, 10), v_range_deg=(-4, 2), step_deg=0.5)
+    h, v, cd = sc["h_deg"], sc["v_deg"], sc["values"]
+    assert h.shape == (41,) and v.shape == (13,) and cd.shape == (13, 41)
+    assert np.allclose(cd, lamp.sample(h[None, :], v[:, None]), rtol=1e-12)
+    # On a flat screen 25 m ahead: E = I cos a / r², r = 25 / cos a at the node's direction.
+    lx = lamp.screen(h_range_deg=(-10, 10), v_range_deg=(-4, 2), step_deg=0.5, quantity="lx")["values"]
+    hh, vv = np.radians(h[None, :]), np.radians(v[:, None])
+    d = np.stack(np.broadcast_arrays(np.cos(vv) * np.cos(hh), np.cos(vv) * np.sin(hh), np.sin(vv)))
+    cos_a = d[0] / np.linalg.norm(d, axis=0)
+    want = cd * cos_a ** 3 / 25.0 ** 2
+    assert np.allclose(lx, want, rtol=1e-6), np.max(np.abs(lx / want - 1))
+    with pytest.raises(nightdrive.NightdriveError, match="quantity"):
+        lamp.screen(quantity="nits")

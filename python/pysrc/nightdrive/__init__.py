@@ -173,6 +173,28 @@ class Lamp:
         flat = np.ascontiguousarray(d.reshape(-1, 3))
         return self._raw.intensity_rows(flat).reshape(d.shape[:-1])
 
+    def screen(
+        self,
+        h_range_deg: Tuple[float, float] = (-30.0, 30.0),
+        v_range_deg: Tuple[float, float] = (-10.0, 10.0),
+        step_deg: float = 0.25,
+        quantity: str = "cd",
+        distance_m: float = 25.0,
+    ) -> dict:
+        """The measuring screen of ``nightdrive screen`` as arrays: ``quantity`` "cd"
+        (intensity) or "lx" (illuminance on a flat screen ``distance_m`` ahead), at H-V nodes
+        from ``h_range_deg`` and ``v_range_deg`` every ``step_deg`` (degrees), the lamp as
+        aimed in its file. Returns ``{"h_deg": (nh,), "v_deg": (nv,), "values": (nv, nh)}``,
+        ``values[j, i]`` at ``(h_deg[i], v_deg[j])``."""
+        h, v, values = self._raw.screen_raw(
+            (float(h_range_deg[0]), float(h_range_deg[1])),
+            (float(v_range_deg[0]), float(v_range_deg[1])),
+            float(step_deg),
+            quantity,
+            float(distance_m),
+        )
+        return {"h_deg": h, "v_deg": v, "values": values}
+
     def flux(self) -> float:
         """Luminous flux in lm (``flux_lm``)."""
         return self._raw.flux()

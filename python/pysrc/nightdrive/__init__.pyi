@@ -61,6 +61,15 @@ class Lamp:
         """cd at the file's native angles (degrees), as ``nightdrive sample``."""
     def intensity(self, directions: ArrayLike) -> npt.NDArray[np.float64]:
         """cd toward (..., 3) lamp-frame directions (x forward, y left, z up)."""
+    def screen(
+        self,
+        h_range_deg: tuple[float, float] = (-30.0, 30.0),
+        v_range_deg: tuple[float, float] = (-10.0, 10.0),
+        step_deg: float = 0.25,
+        quantity: str = "cd",
+        distance_m: float = 25.0,
+    ) -> dict[str, npt.NDArray[np.float64]]:
+        """h_deg (nh,), v_deg (nv,), values (nv, nh) in cd or lx."""
     def flux(self) -> float:
         """Luminous flux, lm."""
 
