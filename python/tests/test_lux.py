@@ -101,3 +101,33 @@ def test_non_contiguous_inputs_are_accepted():
     assert not pts.flags["C_CONTIGUOUS"]
     e = nightdrive.lux(lamp, pts, [0, 0, 1])
     assert np.array_equal(e, nightdrive.lux(lamp, np.ascontiguousarray(pts), [0, 0, 1]))
+
+
+def test_the_gil_is_released_during_the_call():
+    """Another Python thread keeps running while lux works through millions of points."""
+    import threading
+    import time
+
+    lamp = nightdrive.load(LOW_BEAM)
+    n = 3_000_000
+    pts = np.column_stack([np.linspace(2, 100, n), np.zeros(n), np.full(n, -0.65)])
+    state = {"running": False, "done": False}
+
+    def work():
+        state["running"] = True
+        t0 = time.perf_counter()
+        nightdrive.lux(lamp, pts, [0, 0, 1])
+        state["seconds"] = time.perf_counter() - t0
+        state["done"] = True
+
+    t = threading.Thread(target=work)
+    t.start()
+    while not state["running"]:
+        pass
+    count = 0
+    while not state["done"]:
+        count += 1
+    t.join()
+    # Held for the whole call, the GIL would let this loop run a handful of times at most.
+    assert state["seconds"] > 0.02
+    assert count > 10_000, (count, state["seconds"])
