@@ -294,74 +294,126 @@ pub fn bench_lamp_pose(count: usize, i: usize, frame: usize) -> (DVec3, Euler) {
     (DVec3::new(0.0, y, z), Euler::new(yaw, 0.01f64.atan(), 0.0))
 }
 
+/// One row's scene and renderer, rendering its frames one at a time (what [`bench_row`] times;
+/// frames of several rigs can be interleaved to compare them under the same load).
+pub struct BenchRig {
+    kind: LampKind,
+    lamps: usize,
+    profiles: usize,
+    live: LiveScene,
+    renderer: render_gpu::Renderer,
+    /// The pixel images the pixel rows cycle through.
+    images: Vec<Arc<[f32]>>,
+    /// Whether the renderer times its passes.
+    timing: bool,
+    /// Seconds to build the scene and renderer and render frame 0.
+    pub setup_s: f64,
+}
+
+/// Where one frame's time went, ms.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrameTime {
+    /// Setting the frame's lamp aims and commands (each checked against its model) and the
+    /// upload of the state to the renderer (lamp records, changed masks).
+    pub upload_ms: f64,
+    /// The whole frame: the above, then the frame submitted and waited for.
+    pub frame_ms: f64,
+}
+
+impl BenchRig {
+    /// Builds the row's scene and renderer and renders frame 0.
+    pub fn new(ctx: &GpuContext, case: &BenchCase) -> Result<Self, LiveError> {
+        let t0 = Instant::now();
+        let (lamps, profiles) = match case.kind {
+            LampKind::Plain => (case.lamps, case.profiles),
+            _ => (2, 1),
+        };
+        let live = LiveScene::new(match case.kind {
+            LampKind::Plain => bench_scene(lamps, profiles),
+            _ => adaptive_bench_scene(case.kind)?,
+        });
+        let images = if case.kind == LampKind::Pixel {
+            pixel_frames()
+        } else {
+            Vec::new()
+        };
+        let cfg = RenderConfig {
+            width: case.width,
+            height: case.height,
+            variant: case.variant,
+            shadows: case.shadows,
+            shadow_cluster_m: case.shadow_cluster_m,
+            ..Default::default()
+        };
+        let mut renderer = live.renderer(ctx, cfg)?;
+        renderer.set_camera(bench_camera(case.width, case.height));
+        let timing = renderer.enable_pass_timing();
+        let mut rig = Self {
+            kind: case.kind,
+            lamps,
+            profiles,
+            live,
+            renderer,
+            images,
+            timing,
+            setup_s: 0.0,
+        };
+        rig.frame(0)?;
+        rig.setup_s = t0.elapsed().as_secs_f64();
+        Ok(rig)
+    }
+
+    /// Renders frame `f`: every lamp's aim and command of that frame, the upload, the frame
+    /// submitted and waited for.
+    pub fn frame(&mut self, f: usize) -> Result<FrameTime, LiveError> {
+        let t = Instant::now();
+        for i in 0..self.lamps {
+            self.live
+                .set_lamp_aim(i, bench_lamp_pose(self.lamps, i, f).1);
+            if let Some(c) = adaptive_command(self.kind, f, &self.images) {
+                self.live.set_lamp_adaptive_state(i, c)?;
+            }
+        }
+        self.live.upload(&mut self.renderer)?;
+        let upload_ms = t.elapsed().as_secs_f64() * 1e3;
+        self.renderer.render()?;
+        self.renderer.wait()?;
+        Ok(FrameTime {
+            upload_ms,
+            frame_ms: t.elapsed().as_secs_f64() * 1e3,
+        })
+    }
+}
+
 /// Runs one row: builds the renderer (timed as setup), renders `warmup` frames, then times
 /// `frames` whole frames, each uploaded, submitted and waited for.
 pub fn bench_row(ctx: &GpuContext, case: &BenchCase) -> Result<BenchRow, LiveError> {
     let BenchCase {
         kind,
         variant,
-        lamps,
-        profiles,
         width,
         height,
         shadows,
-        shadow_cluster_m,
         warmup,
         frames,
+        ..
     } = *case;
-    let t0 = Instant::now();
-    let (lamps, profiles) = match kind {
-        LampKind::Plain => (lamps, profiles),
-        _ => (2, 1),
-    };
-    let mut live = LiveScene::new(match kind {
-        LampKind::Plain => bench_scene(lamps, profiles),
-        _ => adaptive_bench_scene(kind)?,
-    });
-    let images = if kind == LampKind::Pixel {
-        pixel_frames()
-    } else {
-        Vec::new()
-    };
-    let cfg = RenderConfig {
-        width,
-        height,
-        variant,
-        shadows,
-        shadow_cluster_m,
-        ..Default::default()
-    };
-    let mut r = live.renderer(ctx, cfg)?;
-    r.set_camera(bench_camera(width, height));
-    let timing = r.enable_pass_timing();
-    let frame = |live: &mut LiveScene, r: &mut render_gpu::Renderer, f: usize| {
-        for i in 0..lamps {
-            live.set_lamp_aim(i, bench_lamp_pose(lamps, i, f).1);
-            if let Some(c) = adaptive_command(kind, f, &images) {
-                live.set_lamp_adaptive_state(i, c)?;
-            }
-        }
-        live.upload(r)?;
-        r.render()?;
-        r.wait().map_err(LiveError::from)
-    };
-    frame(&mut live, &mut r, 0)?;
-    let setup_s = t0.elapsed().as_secs_f64();
+    let mut rig = BenchRig::new(ctx, case)?;
+    let setup_s = rig.setup_s;
     for f in 0..warmup {
-        frame(&mut live, &mut r, f)?;
+        rig.frame(f)?;
     }
     let mut ms = Vec::with_capacity(frames);
     let mut passes: [Vec<f64>; 3] = Default::default();
     for f in 0..frames {
-        let t = Instant::now();
-        frame(&mut live, &mut r, warmup + f)?;
-        ms.push(t.elapsed().as_secs_f64() * 1e3);
-        if let Some(p) = r.pass_times()? {
+        ms.push(rig.frame(warmup + f)?.frame_ms);
+        if let Some(p) = rig.renderer.pass_times()? {
             passes[0].push(p.shadows_ms);
             passes[1].push(p.gbuffer_ms);
             passes[2].push(p.lighting_ms);
         }
     }
+    let (timing, r, lamps, profiles) = (rig.timing, &rig.renderer, rig.lamps, rig.profiles);
     let med = |v: &mut Vec<f64>| {
         v.sort_by(|a, b| a.total_cmp(b));
         v[v.len() / 2]
