@@ -62,6 +62,8 @@ enum Command {
     View(cmd::view::Args),
     /// Self-contained HTML report (and --pdf): verdicts, inputs, screen, isolux, regulation, seeing distance, glare
     Report(cmd::report::Args),
+    /// FMVSS 108 adaptive driving beam track test on a virtual track (eight scenarios, glare limits)
+    AdbTest(cmd::adb_test::Args),
 }
 
 fn run(cli: Cli) -> anyhow::Result<ExitCode> {
@@ -85,6 +87,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::DriveReplay(a) => cmd::drive_replay::run(a),
         Command::View(a) => cmd::view::run(a),
         Command::Report(a) => cmd::report::run(a),
+        Command::AdbTest(a) => cmd::adb_test::run(a),
     }
 }
 

@@ -264,3 +264,58 @@ fn an_ego_needs_a_lit_vehicle() {
         Err(TrackError::NoVehicle)
     ));
 }
+
+/// The synthetic vehicle with its matrix beams replaced by pixel beams: 400 × 200 pixels of
+/// 0.035° over H −7…7°, V −3.5…3.5°, a uniform 50 000 cd (a DMD module's field and peak).
+fn pixel_ego() -> Ego {
+    use photometry::adaptive::{AdaptiveModel, HvWindow, PixelBase, PixelFilter, PixelGrid};
+    let grid = PixelGrid::new(
+        HvWindow::new([-7.0, 7.0], [-3.5, 3.5]).unwrap(),
+        400,
+        200,
+        PixelFilter::Nearest,
+    )
+    .unwrap();
+    let model = AdaptiveModel::pixel(PixelBase::UniformCd(50_000.0), grid).unwrap();
+    let mut scene = ego_scene();
+    for l in &mut scene.lamps {
+        if l.adaptive().is_some() {
+            *l = l.clone().with_adaptive(model.clone());
+        }
+    }
+    Ego::from_scene(&scene, None).unwrap()
+}
+
+/// Pixel beams pass scenarios 1 and 7 with the default law; with a 0.5° ramp the measured
+/// transition zone is the ramp less the pixels it quantises away (0.035° pixels: between 0.43°
+/// and 0.5°; measured 0.42–0.455°), and a 1.5° ramp (measured 1.365°) fails the 1.0° limit
+/// (S9.4.1.6.4.5) though the glare bins pass.
+#[test]
+fn pixel_beams_and_the_transition_zone_limit() {
+    let e = pixel_ego();
+    let track = TrackConfig::default();
+    for s in [&SCENARIOS[0], &SCENARIOS[6]] {
+        let r = run_scenario(&e, &LawConfig::default(), &track, s).unwrap();
+        assert!(r.pass, "{}", summary(&r));
+        let soft = LawConfig {
+            transition_deg: 0.5,
+            ..LawConfig::default()
+        };
+        let r = run_scenario(&e, &soft, &track, s).unwrap();
+        assert!(r.pass, "{}", summary(&r));
+        let t = r.transition.max_deg;
+        assert!(t > 0.43 && t <= 0.5 + 1e-6, "{}", summary(&r));
+        let wide = LawConfig {
+            transition_deg: 1.5,
+            ..LawConfig::default()
+        };
+        let r = run_scenario(&e, &wide, &track, s).unwrap();
+        assert!(r.bins.iter().all(|b| b.pass), "{}", summary(&r));
+        assert!(
+            !r.transition.pass && r.transition.max_deg > 1.3,
+            "{}",
+            summary(&r)
+        );
+        assert!(!r.pass);
+    }
+}

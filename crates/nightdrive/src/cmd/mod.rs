@@ -1,5 +1,6 @@
 //! One module per subcommand: its clap `Args` and its `run`.
 
+pub mod adb_test;
 pub mod bench;
 pub mod check;
 pub mod color;

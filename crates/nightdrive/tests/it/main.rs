@@ -1,6 +1,7 @@
 //! The `nightdrive` command line, run as a program: every subcommand's output and errors on the
 //! bundled examples (no sockets, windows or browsers; those are the `system` binary's).
 
+mod cli_adb;
 mod cli_bench;
 mod cli_check;
 mod cli_gpu_startup;

@@ -1,0 +1,170 @@
+//! `nightdrive adb-test`: the JSON document, exit codes and the HTML report, on the built-in
+//! synthetic matrix vehicle.
+
+use crate::nightdrive;
+
+fn json(stdout: &str) -> serde_json::Value {
+    // Exactly one document: serde_json refuses trailing text.
+    serde_json::from_str(stdout)
+        .unwrap_or_else(|e| panic!("not one JSON document ({e}):\n{stdout}"))
+}
+
+#[test]
+fn adb_test_all_scenarios_pass_and_the_json_has_its_shape() {
+    let (code, out, err) = nightdrive(&["adb-test", "--synthetic-ego", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let doc = json(&out);
+    assert_eq!(doc["pass"], true);
+    let scenarios = doc["scenarios"].as_array().unwrap();
+    assert_eq!(scenarios.len(), 8);
+    for (i, s) in scenarios.iter().enumerate() {
+        assert_eq!(s["number"], i as u64 + 1);
+        assert!(s["name"].is_string() && s["pass"].is_boolean());
+        let bins = s["bins"].as_array().unwrap();
+        assert!(!bins.is_empty());
+        for b in bins {
+            for key in ["from_m", "to_m", "max_lx", "limit_lx"] {
+                assert!(b[key].is_f64(), "{key}: {b}");
+            }
+            assert!(b["pass"].is_boolean());
+            // max_lx is rounded to tenths.
+            let m = b["max_lx"].as_f64().unwrap();
+            assert!(((m * 10.0).round() - m * 10.0).abs() < 1e-9, "{m}");
+        }
+    }
+    // Progress on stderr, one line per scenario.
+    assert_eq!(err.matches("adb-test: scenario").count(), 8, "{err}");
+    // The last bins are cut at each scenario's maximum range.
+    let last_to: Vec<f64> = scenarios
+        .iter()
+        .map(|s| {
+            s["bins"].as_array().unwrap().last().unwrap()["to_m"]
+                .as_f64()
+                .unwrap()
+        })
+        .collect();
+    assert_eq!(
+        last_to,
+        vec![220.0, 60.0, 150.0, 220.0, 50.0, 70.0, 100.0, 100.0]
+    );
+}
+
+#[test]
+fn adb_test_a_lamp_that_never_dims_fails_scenario_1_with_exit_1() {
+    let (code, out, err) = nightdrive(&[
+        "adb-test",
+        "--synthetic-ego",
+        "--scenario",
+        "1",
+        "--no-dimming",
+        "--json",
+    ]);
+    assert_eq!(code, 1, "{err}");
+    let doc = json(&out);
+    assert_eq!(doc["pass"], false);
+    let s = doc["scenarios"].as_array().unwrap();
+    assert_eq!(s.len(), 1);
+    assert_eq!(s[0]["number"], 1);
+    assert!(
+        s[0]["bins"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|b| b["pass"] == false)
+    );
+}
+
+#[test]
+fn adb_test_half_a_second_of_latency_fails_near_and_passes_far() {
+    let (code, out, err) = nightdrive(&[
+        "adb-test",
+        "--synthetic-ego",
+        "--scenario",
+        "1",
+        "--latency-s",
+        "0.5",
+        "--no-predict",
+        "--json",
+    ]);
+    assert_eq!(code, 1, "{err}");
+    let doc = json(&out);
+    let bins = doc["scenarios"][0]["bins"].as_array().unwrap().clone();
+    assert_eq!(bins[0]["pass"], false, "{bins:?}");
+    assert_eq!(bins[3]["pass"], true, "{bins:?}");
+    assert_eq!(doc["law"]["latency_s"], 0.5);
+}
+
+#[test]
+fn adb_test_bad_input_exits_2() {
+    for args in [
+        vec!["adb-test", "--synthetic-ego", "--scenario", "9"],
+        vec!["adb-test", "--synthetic-ego", "--latency-s", "-1"],
+        vec!["adb-test", "--synthetic-ego", "--update-period-s", "0"],
+        vec!["adb-test", "examples/scenes/no-such-scene.toml"],
+        vec!["adb-test"],
+        vec!["adb-test", "--synthetic-ego", "--vehicle", "nobody"],
+    ] {
+        let (code, out, err) = nightdrive(&args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(out.is_empty(), "{args:?}: {out}");
+        assert!(!err.is_empty());
+    }
+}
+
+#[test]
+fn adb_test_writes_an_html_report_with_a_plot_per_scenario() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("adb.html");
+    let (code, _, err) = nightdrive(&["adb-test", "--synthetic-ego", "-o", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let html = std::fs::read_to_string(&out).unwrap();
+    assert_eq!(html.matches("<svg").count(), 8);
+    assert_eq!(html.matches("</svg>").count(), 8);
+    for text in [
+        "Scenario 1: oncoming, straight",
+        "illuminance (lx, log scale)",
+        "range from the ego's lamps to the photometer (m)",
+        "driver's eye",
+        "rear window",
+        ">limit<",
+        "S14.9.3.12",
+    ] {
+        assert!(html.contains(text), "{text}");
+    }
+}
+
+/// Every bundled `examples/scenes/adb-*.toml` passes all eight scenarios; with its matrix beams
+/// left fully on, scenario 1 fails.
+#[test]
+fn adb_test_every_bundled_adb_scene_passes_all_eight() {
+    let mut scenes: Vec<String> = std::fs::read_dir(crate::example("scenes"))
+        .unwrap()
+        .filter_map(|e| {
+            let name = e.unwrap().file_name().into_string().unwrap();
+            (name.starts_with("adb-") && name.ends_with(".toml"))
+                .then(|| format!("examples/scenes/{name}"))
+        })
+        .collect();
+    scenes.sort();
+    assert!(!scenes.is_empty());
+    for scene in &scenes {
+        let (code, out, err) = nightdrive(&["adb-test", scene, "--scenario", "all", "--json"]);
+        assert_eq!(code, 0, "{scene}: {err}\n{out}");
+        let doc = json(&out);
+        assert_eq!(doc["scenarios"].as_array().unwrap().len(), 8);
+        assert!(
+            doc["ego"]["adaptive_lamps"].as_u64().unwrap() > 0,
+            "{scene}"
+        );
+        let (code, out, _) = nightdrive(&[
+            "adb-test",
+            scene,
+            "--scenario",
+            "1",
+            "--no-dimming",
+            "--json",
+        ]);
+        assert_eq!(code, 1, "{scene}");
+        assert_eq!(json(&out)["pass"], false);
+    }
+}
