@@ -11,12 +11,11 @@ fn mask_has(kind: u32) -> bool {
 
 // Cell of x among the n increasing edges at mask_grid[g.x..g.x + g.y] with the bin table at
 // mask_grid[g.z..g.z + g.w] (light_data.rs `angle_bins`): the last edge ≤ x, at most n − 2. The
-// caller has checked first ≤ x < last.
-fn mask_cell(g: vec4<u32>, x: f32) -> i32 {
+// caller has checked first ≤ x < last; first and last are the outer edges, which the lamp record
+// holds as its window (a uniform load, not a per-pixel gather).
+fn mask_cell(g: vec4<u32>, x: f32, first: f32, last: f32) -> i32 {
     let off = g.x;
     let n = g.y;
-    let first = mask_grid[off];
-    let last = mask_grid[off + n - 1u];
     let bin = min(u32((x - first) / (last - first) * f32(g.w)), g.w - 1u);
     var lo = u32(mask_grid[g.z + bin]);
     while (lo + 2u < n && mask_grid[off + lo + 1u] <= x) {
@@ -35,7 +34,9 @@ fn mask_transmission(lamp: Lamp, hv: vec2<f32>) -> f32 {
         return 0.0;
     }
     if (mask_has(MASK_CELLS) && lamp.mask_kind == MASK_CELLS) {
-        return mask_value(lamp, mask_cell(lamp.mask_h_grid, hv.x), mask_cell(lamp.mask_v_grid, hv.y));
+        let i = mask_cell(lamp.mask_h_grid, hv.x, w.x, w.y);
+        let j = mask_cell(lamp.mask_v_grid, hv.y, w.z, w.w);
+        return mask_value(lamp, i, j);
     }
     // pixel coordinates: column from H min, row from V max (row 0 at the top)
     let size = vec2<f32>(lamp.mask_size);
