@@ -552,6 +552,10 @@ fn axis(pieces: &[(f64, f64, f64)], extra: impl IntoIterator<Item = f64>) -> Vec
     out
 }
 
+/// Most node × segment evaluations spent on tabulating a module fully on, or on deciding
+/// whether its windows tile its file (about a second).
+const MAX_TABULATION_WORK: f64 = 2e8;
+
 /// Width of the node that ends a window's inside before its (excluded) upper edge, degrees.
 const EDGE_EPS_DEG: f64 = 1e-6;
 
@@ -576,22 +580,31 @@ fn full_segmented(model: &AdaptiveModel) -> Result<Arc<IntensityDistribution>, S
             })
             .collect::<Vec<_>>()
     };
-    let h = axis(
-        &[
-            (-180.0, -30.0, 2.5),
-            (-30.0, 30.0, 0.25),
-            (30.0, 180.0, 2.5),
-        ],
+    const H_PIECES: [(f64, f64, f64); 3] = [
+        (-180.0, -30.0, 2.5),
+        (-30.0, 30.0, 0.25),
+        (30.0, 180.0, 2.5),
+    ];
+    const V_PIECES: [(f64, f64, f64); 3] =
+        [(-90.0, -20.0, 2.5), (-20.0, 20.0, 0.25), (20.0, 90.0, 2.5)];
+    let mut h = axis(
+        &H_PIECES,
         edges(|w| [w.h_min_deg, w.h_max_deg])
             .into_iter()
             .filter(|x| (-180.0..=180.0).contains(x)),
     );
-    let v = axis(
-        &[(-90.0, -20.0, 2.5), (-20.0, 20.0, 0.25), (20.0, 90.0, 2.5)],
+    let mut v = axis(
+        &V_PIECES,
         edges(|w| [w.v_min_deg, w.v_max_deg])
             .into_iter()
             .filter(|x| (-90.0..=90.0).contains(x)),
     );
+    // Each node costs a window test per segment: with many distinct edges, the edge nodes are
+    // left out rather than let a module take minutes to load (the table is then sharp to 0.25°).
+    if (h.len() * v.len()) as f64 * segments.len() as f64 > MAX_TABULATION_WORK {
+        h = axis(&H_PIECES, []);
+        v = axis(&V_PIECES, []);
+    }
     model
         .tabulate(&model.full_state(), &h, &v)
         .map(Arc::new)
@@ -627,6 +640,9 @@ fn tiled_file(segments: &[Segment]) -> Option<Arc<IntensityDistribution>> {
     };
     let hs = breakpoints(h0, h1, &|w| [w.h_min_deg, w.h_max_deg]);
     let vs = breakpoints(v0, v1, &|w| [w.v_min_deg, w.v_max_deg]);
+    if (hs.len() * vs.len()) as f64 * windows.len() as f64 > MAX_TABULATION_WORK {
+        return None;
+    }
     let once = hs.iter().all(|&h| {
         vs.iter()
             .all(|&v| windows.iter().filter(|w| w.contains(h, v)).count() == 1)

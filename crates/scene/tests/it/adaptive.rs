@@ -364,3 +364,32 @@ fn windows_that_leave_gaps_are_tabulated_not_the_file() {
     assert_eq!(d.intensity_at_hv(0.999_99, 3.0), 0.0);
     assert!((d.intensity_at_hv(-1.000_01, 3.0) - 989.9999).abs() < 1e-3);
 }
+
+#[test]
+fn many_distinct_edges_are_left_out_of_the_fully_on_table() {
+    // 1024 windows 1/128° wide (exact in binary, so neighbours share their edges) over H −4…4°:
+    // with a node either side of every edge the table would cost about 10⁹ window tests; the
+    // loader keeps the plain 0.25° grid (361 H nodes) instead.
+    let dir = tempfile::tempdir().unwrap();
+    write_ies(&dir.path().join("a.ies"), &type_a(|_, _| 500.0));
+    let mut text = String::from("[adaptive]\nkind = \"segmented\"\nfile = \"a.ies\"\n");
+    for k in 0..1024 {
+        let h0 = -4.0 + k as f64 / 128.0;
+        text += &format!(
+            "\n[[segment]]\nname = \"s{k}\"\nh_deg = [{h0:?}, {:?}]\nv_deg = [-10.0, 10.0]\n",
+            h0 + 1.0 / 128.0
+        );
+    }
+    std::fs::write(dir.path().join("many.toml"), text).unwrap();
+    let s = luminaire_scene(dir.path(), "many.toml", "").unwrap();
+    let d = &s.lamps[0].distribution;
+    assert_eq!(d.horizontal_deg.len(), 361);
+    assert!((d.intensity_at_hv(0.0, 0.0) - 500.0).abs() < 1e-9);
+    assert_eq!(d.intensity_at_hv(10.0, 0.0), 0.0);
+    // One more segment is refused.
+    let more = std::fs::read_to_string(dir.path().join("many.toml")).unwrap()
+        + "\n[[segment]]\nname = \"extra\"\nh_deg = [6.0, 7.0]\n";
+    std::fs::write(dir.path().join("more.toml"), more).unwrap();
+    let e = message(&luminaire_scene(dir.path(), "more.toml", "").unwrap_err());
+    assert!(e.contains("at most 1024"), "{e}");
+}
