@@ -25,7 +25,10 @@
 //!   (`live_scene::LiveScene`); [`GpuAdaptive::from_model`] refuses such a model.
 //!
 //! The mask multiplies the profile lookup of every variant (direct, map2d, volume3d), so each
-//! variant's accuracy is that of its plain lamps. A new command reaches the GPU through
+//! variant's accuracy is that of its plain lamps. Its cost per pixel and masked lamp: a window
+//! test and one texel load (nearest), four (bilinear), or two bin-table brackets and one load
+//! (cells); lamps without a mask pay nothing, and a renderer without masks compiles the code out
+//! (`MASK_KINDS`). Measured against plain lamps: docs/performance.md, "Adaptive lamps". A new command reaches the GPU through
 //! [`crate::Renderer::set_adaptive_state`], a `queue.write_texture` of the changed layer (5 MB
 //! for 1600 × 800 pixels; levels a few hundred bytes), never a rebuild; a state identical to the
 //! last one (the same pixel image, equal levels) is not uploaded again.
