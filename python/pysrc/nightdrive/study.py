@@ -240,7 +240,3 @@ class Study:
         rows = sorted(rows, key=lambda r: r["case"])
         return pd.DataFrame(rows, columns=COLUMNS)
 
-
-def to_parquet(table: Any, path: Union[str, "os.PathLike[str]"]) -> None:
-    """Writes a study's table as Parquet (needs pyarrow)."""
-    table.to_parquet(os.fspath(path), index=False)
