@@ -168,3 +168,57 @@ fn adb_test_every_bundled_adb_scene_passes_all_eight() {
         assert_eq!(json(&out)["pass"], false);
     }
 }
+
+/// Hostile numbers in every numeric option end with exit 0, 1 or 2, never a panic (70) or a hang;
+/// what is out of range is refused with exit 2 and names the setting.
+#[test]
+fn adb_test_hostile_numbers_end_cleanly() {
+    let options = [
+        "--margin-deg",
+        "--transition-deg",
+        "--hysteresis-deg",
+        "--latency-s",
+        "--rise-s",
+        "--fall-s",
+        "--update-period-s",
+        "--sample-period-s",
+        "--scenario",
+    ];
+    let values = [
+        "nan",
+        "inf",
+        "-inf",
+        "-0",
+        "1e308",
+        "-1e308",
+        "1e-320",
+        "18446744073709551616",
+        "",
+    ];
+    for option in options {
+        for value in values {
+            let start = std::time::Instant::now();
+            let (code, out, err) = nightdrive(&[
+                "adb-test",
+                "--synthetic-ego",
+                "--scenario",
+                "2",
+                option,
+                value,
+                "--json",
+            ]);
+            let case = format!("{option} {value:?}: {code} {err}");
+            assert!(matches!(code, 0..=2), "{case}");
+            assert!(!err.contains("internal error"), "{case}");
+            assert!(start.elapsed().as_secs() < 60, "{case}");
+            if code == 2 {
+                assert!(out.is_empty(), "{case}");
+            } else {
+                json(&out);
+            }
+        }
+    }
+    let (code, _, err) = nightdrive(&["adb-test", "--synthetic-ego", "--latency-s", "nan"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("latency_s"), "{err}");
+}
