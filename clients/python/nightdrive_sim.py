@@ -1,4 +1,4 @@
-"""Client for the nightdrive simulator protocol, version 1 (docs/sim-protocol.md).
+"""Client for the nightdrive simulator protocol, versions 1 and 2 (docs/sim-protocol.md).
 
 Standard library only (``socket`` and ``struct``; CRC-32 is written out below). Written from the
 byte table in docs/sim-protocol.md, independently of the Rust implementation; Rust tests
@@ -16,7 +16,17 @@ z up; yaw/pitch/roll in degrees, positive yaw left, positive pitch nose down.
     c.send_pose(x=0.0, y=0.0, z=0.0, yaw_deg=90.0, speed_mps=10.0)
     c.send_lamps([nd.Lamp(index=0, on=True, dim=1.0), nd.Lamp(index=1, on=True)])
     ack = c.request_frame(timeout_s=1.0)
+
+Version 2 (adaptive driving beam) adds segment levels of a matrix lamp, pixel frames of a pixel
+lamp (sent in chunks, one byte a pixel) and a detection list for the server's glare-free high
+beam; version-1 messages are sent as version 1, as before:
+
+    c.send_segment_levels(lamp=2, levels=[1.0] * 40 + [0.0] * 4 + [1.0] * 40)
+    c.send_pixel_frame(lamp=4, width=1600, height=800, pixels=nd.transmission_bytes(values))
+    c.send_detections([(1, 98.1, 2.12, 1.2), (1, 100.7, 2.45, 0.65)], frame=nd.FRAME_VEHICLE)
 """
+
+import base64
 
 import json
 import socket
@@ -24,15 +34,25 @@ import struct
 import time
 
 MAGIC = b"NDSL"
-VERSION = 1
+VERSION = 1  # the version of the version-1 messages
+VERSION_2 = 2  # ... and of the adaptive-beam messages
 HEADER = struct.Struct("<4sHBBIQHH")  # magic, version, type, flags, sequence, timestamp_us, payload_len, reserved
 FLAG_STREAM_RESET = 0x01
 
 VEHICLE_POSE, LAMP_STATE, HEAD_POSE, FRAME_REQUEST, FRAME_ACK = 1, 2, 3, 4, 5
+SEGMENT_LEVELS, PIXEL_CHUNK, DETECTIONS = 6, 7, 8
+_V2_TYPES = (SEGMENT_LEVELS, PIXEL_CHUNK, DETECTIONS)
 FRAME_WORLD, FRAME_VEHICLE, FRAME_ROOM = 0, 1, 2
 OWN_VEHICLE = 0
 MAX_LAMPS_PER_MESSAGE = 48
 ALL_SEGMENTS = (1 << 64) - 1
+MAX_SEGMENTS = 1024
+MAX_PIXEL_SIDE = 8192
+MAX_PIXEL_FRAME_PX = 1 << 25
+MAX_PIXEL_CHUNK_PX = 65000
+DEFAULT_CHUNK_PX = 1200  # fits a 1500-byte Ethernet frame with the headers
+MAX_DETECTION_POINTS = 256
+MAX_DETECTION_AGE_US = 10_000_000
 
 _POSE = struct.Struct("<I3d5f")
 _LAMP_HEAD = struct.Struct("<IHH")
@@ -40,6 +60,10 @@ _LAMP = struct.Struct("<HBBfffQ")
 _HEAD = struct.Struct("<B3x3d")
 _REQUEST = struct.Struct("<I")
 _ACK = struct.Struct("<IIQQII")
+_LEVELS_HEAD = struct.Struct("<IHH")
+_CHUNK_HEAD = struct.Struct("<IHBxIHHIHH")  # vehicle, lamp, encoding, reserved, frame_id, w, h, chunk_px, index, count
+_DETECTIONS_HEAD = struct.Struct("<HBxI")
+_POINT = struct.Struct("<I4x3d")
 
 
 def _crc32_table():
@@ -92,9 +116,14 @@ class ProtocolError(ValueError):
     pass
 
 
+def version_of(msg_type):
+    """The version a message is written with: 2 for the adaptive-beam messages, else 1."""
+    return VERSION_2 if msg_type in _V2_TYPES else VERSION
+
+
 def pack(msg_type, payload, sequence, timestamp_us=0, flags=0):
     """A complete binary datagram: header, payload, CRC-32 trailer."""
-    head = HEADER.pack(MAGIC, VERSION, msg_type, flags, sequence & 0xFFFFFFFF, timestamp_us, len(payload), 0)
+    head = HEADER.pack(MAGIC, version_of(msg_type), msg_type, flags, sequence & 0xFFFFFFFF, timestamp_us, len(payload), 0)
     body = head + payload
     return body + struct.pack("<I", crc32(body))
 
@@ -120,6 +149,60 @@ def request_payload(request_id):
     return _REQUEST.pack(request_id)
 
 
+def segment_levels_payload(vehicle, lamp, levels):
+    """Version 2: every segment's level (0-1, module order) of matrix lamp `lamp`."""
+    if not 1 <= len(levels) <= MAX_SEGMENTS:
+        raise ProtocolError("1 to %d segment levels" % MAX_SEGMENTS)
+    if any(not 0.0 <= v <= 1.0 for v in levels):
+        raise ProtocolError("segment levels must be within [0, 1]")
+    return _LEVELS_HEAD.pack(vehicle, lamp, len(levels)) + struct.pack("<%df" % len(levels), *levels)
+
+
+def transmission_bytes(values):
+    """Transmissions 0-1 (row-major, row 0 at the top) as the one byte a pixel of a pixel frame."""
+    out = bytearray(len(values))
+    for i, v in enumerate(values):
+        if not 0.0 <= v <= 1.0:
+            raise ProtocolError("transmission %r at pixel %d is outside [0, 1]" % (v, i))
+        out[i] = int(v * 255.0 + 0.5)
+    return bytes(out)
+
+
+def pixel_chunks(vehicle, lamp, frame_id, width, height, pixels, chunk_px=DEFAULT_CHUNK_PX):
+    """Version 2: the (header fields, data) of every chunk of one pixel frame: `pixels` is
+    width x height bytes (transmission = value / 255), cut into chunks of chunk_px pixels."""
+    if not (1 <= width <= MAX_PIXEL_SIDE and 1 <= height <= MAX_PIXEL_SIDE and width * height <= MAX_PIXEL_FRAME_PX):
+        raise ProtocolError("a pixel frame is 1-%d pixels a side, at most %d pixels" % (MAX_PIXEL_SIDE, MAX_PIXEL_FRAME_PX))
+    if len(pixels) != width * height:
+        raise ProtocolError("%d bytes for a %d x %d frame" % (len(pixels), width, height))
+    if not 1 <= chunk_px <= MAX_PIXEL_CHUNK_PX:
+        raise ProtocolError("chunk_px must be 1-%d" % MAX_PIXEL_CHUNK_PX)
+    n = width * height
+    count = (n + chunk_px - 1) // chunk_px
+    if count > 0xFFFF:
+        raise ProtocolError("%d chunks (at most 65535): use larger chunks" % count)
+    out = []
+    for k in range(count):
+        head = _CHUNK_HEAD.pack(vehicle, lamp, 0, frame_id & 0xFFFFFFFF, width, height, chunk_px, k, count)
+        out.append((head, bytes(pixels[k * chunk_px : (k + 1) * chunk_px])))
+    return out
+
+
+def detections_payload(points, frame=FRAME_VEHICLE, age_us=0):
+    """Version 2: points to keep out of the beam, [(road user id, x, y, z), ...] in `frame`
+    (FRAME_WORLD or FRAME_VEHICLE), seen age_us before sending."""
+    if frame not in (FRAME_WORLD, FRAME_VEHICLE):
+        raise ProtocolError("detections are in the world or the own vehicle's frame")
+    if len(points) > MAX_DETECTION_POINTS:
+        raise ProtocolError("at most %d detected points" % MAX_DETECTION_POINTS)
+    if not 0 <= age_us <= MAX_DETECTION_AGE_US:
+        raise ProtocolError("age_us must be 0-%d" % MAX_DETECTION_AGE_US)
+    out = _DETECTIONS_HEAD.pack(len(points), frame, age_us)
+    for pid, x, y, z in points:
+        out += _POINT.pack(pid, x, y, z)
+    return out
+
+
 def unpack(datagram):
     """Decodes a binary datagram into (msg_type, flags, sequence, timestamp_us, payload bytes)."""
     if len(datagram) < HEADER.size + 4:
@@ -127,7 +210,7 @@ def unpack(datagram):
     magic, version, msg_type, flags, seq, ts, n, _ = HEADER.unpack_from(datagram, 0)
     if magic != MAGIC:
         raise ProtocolError("bad magic %r" % (magic,))
-    if version != VERSION:
+    if version not in (VERSION, VERSION_2):
         raise ProtocolError("unknown version %d" % version)
     if len(datagram) != HEADER.size + n + 4:
         raise ProtocolError("length mismatch")
@@ -156,6 +239,7 @@ class Client:
         self.sock.bind(("::1" if family == socket.AF_INET6 else "127.0.0.1", 0))
         self._seq = {}
         self._next_request = 1
+        self._next_frame = {}
         self._t0 = time.monotonic()
 
     def close(self):
@@ -175,7 +259,7 @@ class Client:
     def _send(self, msg_type, vehicle, payload, fields):
         seq, ts, flags = self._header(msg_type, vehicle)
         if self.json_lines:
-            obj = {"v": VERSION, "seq": seq, "t_us": ts}
+            obj = {"v": version_of(msg_type), "seq": seq, "t_us": ts}
             if flags & FLAG_STREAM_RESET:
                 obj["reset"] = True
             obj.update(fields)
@@ -208,6 +292,39 @@ class Client:
         name = {FRAME_WORLD: "world", FRAME_VEHICLE: "vehicle", FRAME_ROOM: "room"}[frame]
         fields = {"type": "head_pose", "frame": name, "position_m": [x, y, z]}
         return self._send(HEAD_POSE, OWN_VEHICLE, head_payload(frame, x, y, z), fields)
+
+    def send_segment_levels(self, lamp, levels, vehicle=OWN_VEHICLE):
+        """Version 2: the level (0-1) of every segment of matrix lamp `lamp`, in module order."""
+        payload = segment_levels_payload(vehicle, lamp, levels)
+        fields = {"type": "segment_levels", "vehicle": vehicle, "lamp": lamp, "levels": list(levels)}
+        return self._send(SEGMENT_LEVELS, vehicle, payload, fields)
+
+    def send_pixel_frame(self, lamp, width, height, pixels, chunk_px=DEFAULT_CHUNK_PX, vehicle=OWN_VEHICLE, frame_id=None):
+        """Version 2: one transmission image of pixel lamp `lamp` (width x height bytes, see
+        transmission_bytes), in chunks; returns the frame id (by default one more than the
+        lamp's last). The server applies it once every chunk has arrived."""
+        if frame_id is None:
+            frame_id = self._next_frame.get((vehicle, lamp), 0)
+        self._next_frame[(vehicle, lamp)] = (frame_id + 1) & 0xFFFFFFFF
+        for head, data in pixel_chunks(vehicle, lamp, frame_id, width, height, pixels, chunk_px):
+            _, _, _, _, w, h, cpx, k, count = _CHUNK_HEAD.unpack(head)
+            fields = {
+                "type": "pixel_chunk", "vehicle": vehicle, "lamp": lamp, "encoding": 0, "frame_id": frame_id,
+                "width": w, "height": h, "chunk_px": cpx, "chunk_index": k, "chunk_count": count,
+                "data": base64.b64encode(data).decode("ascii"),
+            }
+            self._send(PIXEL_CHUNK, vehicle, head + data, fields)
+        return frame_id
+
+    def send_detections(self, points, frame=FRAME_VEHICLE, age_us=0):
+        """Version 2: the road users a detector sees, [(id, x, y, z), ...] in `frame`, seen
+        age_us before now (for serve --adb; the law holds each road user a while)."""
+        payload = detections_payload(points, frame, age_us)
+        fields = {
+            "type": "detections", "frame": {FRAME_WORLD: "world", FRAME_VEHICLE: "vehicle"}[frame], "age_us": age_us,
+            "points": [{"id": pid, "position_m": [x, y, z]} for pid, x, y, z in points],
+        }
+        return self._send(DETECTIONS, OWN_VEHICLE, payload, fields)
 
     def send_request(self, request_id):
         """Sends a frame request without waiting for its ack (see wait_ack)."""

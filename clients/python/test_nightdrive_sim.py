@@ -60,6 +60,71 @@ class Layout(unittest.TestCase):
             nd.unpack(good[:-1])
 
 
+class Version2(unittest.TestCase):
+    """The adaptive-beam messages against the tables of docs/sim-protocol.md (Version 2)."""
+
+    def test_segment_levels(self):
+        p = nd.segment_levels_payload(0, 2, [1.0, 0.0, 0.25])
+        self.assertEqual(len(p), 8 + 3 * 4)
+        self.assertEqual(struct.unpack("<IHH", p[:8]), (0, 2, 3))
+        self.assertEqual(struct.unpack("<3f", p[8:]), (1.0, 0.0, 0.25))
+        b = nd.pack(nd.SEGMENT_LEVELS, p, 1)
+        self.assertEqual(b[4:6], bytes([2, 0]))
+        self.assertEqual(b[6], 6)
+        with self.assertRaises(nd.ProtocolError):
+            nd.segment_levels_payload(0, 2, [1.5])
+        with self.assertRaises(nd.ProtocolError):
+            nd.segment_levels_payload(0, 2, [])
+
+    def test_pixel_chunks_cover_the_frame_once(self):
+        pixels = nd.transmission_bytes([(i % 11) / 10.0 for i in range(40 * 20)])
+        self.assertEqual(pixels[:3], bytes([0, 26, 51]))
+        chunks = nd.pixel_chunks(0, 4, 9, 40, 20, pixels, chunk_px=300)
+        self.assertEqual(len(chunks), 3)
+        self.assertEqual([len(d) for _, d in chunks], [300, 300, 200])
+        self.assertEqual(b"".join(d for _, d in chunks), pixels)
+        head = chunks[2][0]
+        self.assertEqual(len(head), 24)
+        self.assertEqual(struct.unpack("<IHBBIHHIHH", head), (0, 4, 0, 0, 9, 40, 20, 300, 2, 3))
+        b = nd.pack(nd.PIXEL_CHUNK, head + chunks[2][1], 0)
+        self.assertEqual(len(b), 24 + 24 + 200 + 4)
+        self.assertEqual(nd.unpack(b)[0], nd.PIXEL_CHUNK)
+        # 1600 x 800 at the default 1200 pixels a chunk: 1067 datagrams of at most 1252 bytes.
+        big = nd.pixel_chunks(0, 4, 1, 1600, 800, bytes(1600 * 800))
+        self.assertEqual(len(big), 1067)
+        self.assertLessEqual(max(24 + len(h) + len(d) + 4 for h, d in big), 1252)
+        for bad in [dict(pixels=pixels[1:]), dict(chunk_px=0), dict(chunk_px=nd.MAX_PIXEL_CHUNK_PX + 1)]:
+            args = dict(pixels=pixels, chunk_px=300)
+            args.update(bad)
+            with self.assertRaises(nd.ProtocolError):
+                nd.pixel_chunks(0, 4, 9, 40, 20, **args)
+        with self.assertRaises(nd.ProtocolError):
+            nd.transmission_bytes([1.5])
+
+    def test_detections(self):
+        p = nd.detections_payload([(1, 98.5, 2.0, 1.2), (1, 100.0, 2.5, 0.65)], nd.FRAME_VEHICLE, 50000)
+        self.assertEqual(len(p), 8 + 2 * 32)
+        self.assertEqual(struct.unpack("<HBBI", p[:8]), (2, 1, 0, 50000))
+        self.assertEqual(struct.unpack("<II3d", p[8:40]), (1, 0, 98.5, 2.0, 1.2))
+        with self.assertRaises(nd.ProtocolError):
+            nd.detections_payload([], nd.FRAME_ROOM)
+
+    def test_json_and_versions(self):
+        sink = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+        sink.bind(("127.0.0.1", 0))
+        c = nd.Client(sink.getsockname(), json_lines=True)
+        lv = json.loads(c.send_segment_levels(2, [1.0, 0.5]))
+        det = json.loads(c.send_detections([(3, 50.0, 1.75, 1.2)], age_us=10))
+        pose = json.loads(c.send_pose(0.0, 0.0, 0.0, 0.0))
+        c.close()
+        sink.close()
+        self.assertEqual((lv["v"], lv["type"], lv["lamp"], lv["levels"]), (2, "segment_levels", 2, [1.0, 0.5]))
+        self.assertEqual(set(lv) - Json.HEADER, {"vehicle", "lamp", "levels"})
+        self.assertEqual(set(det) - Json.HEADER, {"frame", "age_us", "points"})
+        self.assertEqual(det["points"], [{"id": 3, "position_m": [50.0, 1.75, 1.2]}])
+        self.assertEqual(pose["v"], 1)
+
+
 class Json(unittest.TestCase):
     """The JSON form names exactly the fields of docs/sim-protocol.md ("JSON form")."""
 

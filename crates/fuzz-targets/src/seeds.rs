@@ -5,8 +5,9 @@
 use std::path::Path;
 
 use sim_link::protocol::{
-    EyeFrame, FLAG_STREAM_RESET, FrameAck, FrameRequest, HeadPose, Header, LampCommand, LampState,
-    Message, VehiclePose, encode, encode_json,
+    DetectedPoint, Detections, EyeFrame, FLAG_STREAM_RESET, FrameAck, FrameRequest, HeadPose,
+    Header, LampCommand, LampState, Message, PixelChunk, SegmentLevels, VehiclePose, encode,
+    encode_json,
 };
 
 /// Largest seed file taken (larger lamps would make each run slow without reaching more code).
@@ -163,7 +164,8 @@ pub fn trajectory() -> Vec<Vec<u8>> {
     files("examples/cave", &["csv"])
 }
 
-/// One message of each kind, with values inside every range the protocol checks.
+/// One message of each kind (versions 1 and 2), with values inside every range the protocol
+/// checks.
 pub fn messages() -> Vec<Message> {
     let lamp = |index, on| LampCommand {
         index,
@@ -199,6 +201,38 @@ pub fn messages() -> Vec<Message> {
             checksum: 0xdead_beef_0123_4567,
             latency_us: 1234,
             dropped_count: 3,
+        }),
+        Message::SegmentLevels(SegmentLevels {
+            vehicle: 0,
+            lamp: 2,
+            levels: vec![1.0, 0.75, 0.0, 0.0, 0.5, 1.0],
+        }),
+        // The middle chunk of a 24 × 10 frame in chunks of 100 pixels.
+        Message::PixelChunk(PixelChunk {
+            vehicle: 0,
+            lamp: 4,
+            encoding: 0,
+            frame_id: 3,
+            width: 24,
+            height: 10,
+            chunk_px: 100,
+            chunk_index: 1,
+            chunk_count: 3,
+            data: (0..100).map(|i| (i * 5) as u8).collect(),
+        }),
+        Message::Detections(Detections {
+            frame: EyeFrame::Vehicle,
+            age_us: 50_000,
+            points: vec![
+                DetectedPoint {
+                    id: 1,
+                    position_m: [98.1, 2.12, 1.2],
+                },
+                DetectedPoint {
+                    id: 2,
+                    position_m: [60.0, -0.75, 0.8],
+                },
+            ],
         }),
     ]
 }

@@ -1,5 +1,6 @@
-//! The nightdrive simulator protocol, version 1: binary (little-endian, fixed header, CRC-32
-//! trailer) and a JSON-lines variant. The byte table is in `docs/sim-protocol.md`; this module is
+//! The nightdrive simulator protocol, versions 1 and 2: binary (little-endian, fixed header,
+//! CRC-32 trailer) and a JSON-lines variant. Version 2 adds the adaptive-beam messages (segment
+//! levels, pixel frames in chunks, detection lists) and leaves every version-1 message as it was. The byte table is in `docs/sim-protocol.md`; this module is
 //! its one implementation in Rust (the Python client in `clients/python` is written independently
 //! from the same table, and a test decodes its bytes here).
 //!
@@ -10,8 +11,11 @@ use serde::{Deserialize, Serialize};
 
 /// First four bytes of every binary packet: ASCII "NDSL".
 pub const MAGIC: [u8; 4] = *b"NDSL";
-/// The protocol version this crate reads and writes.
-pub const VERSION: u16 = 1;
+/// The newest protocol version this crate reads; a message is written with the oldest version
+/// that has it ([`MessageKind::version`]), so a version-1 message is the same bytes as ever.
+pub const VERSION: u16 = 2;
+/// The oldest version this crate reads.
+pub const MIN_VERSION: u16 = 1;
 /// Bytes in the fixed header.
 pub const HEADER_LEN: usize = 24;
 /// Bytes in the CRC-32 trailer.
@@ -24,6 +28,19 @@ pub const MAX_LAMP_INDEX: u16 = 256;
 pub const FLAG_STREAM_RESET: u8 = 0x01;
 /// Vehicle id of the own (ego) vehicle; any other id is another road user.
 pub const OWN_VEHICLE: u32 = 0;
+/// Most segment levels in one `segment_levels` message (the scene's limit of a module's segments).
+pub const MAX_SEGMENTS: usize = 1024;
+/// Most pixels per side of a pixel frame (the scene's limit of a pixel grid).
+pub const MAX_PIXEL_SIDE: u16 = 8192;
+/// Most pixels of one pixel frame (the scene's `max_pixels` default).
+pub const MAX_PIXEL_FRAME_PX: u32 = 1 << 25;
+/// Most pixels (bytes) one `pixel_chunk` carries: the datagram stays under the 65 507 bytes of a
+/// UDP datagram over IPv4.
+pub const MAX_PIXEL_CHUNK_PX: u32 = 65_000;
+/// Most points in one `detections` message.
+pub const MAX_DETECTION_POINTS: usize = 256;
+/// Most a detection's `age_us` may be (10 s).
+pub const MAX_DETECTION_AGE_US: u32 = 10_000_000;
 
 /// Message type codes (header byte 6).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -34,6 +51,9 @@ pub enum MessageKind {
     HeadPose = 3,
     FrameRequest = 4,
     FrameAck = 5,
+    SegmentLevels = 6,
+    PixelChunk = 7,
+    Detections = 8,
 }
 
 impl MessageKind {
@@ -44,21 +64,41 @@ impl MessageKind {
             3 => Self::HeadPose,
             4 => Self::FrameRequest,
             5 => Self::FrameAck,
+            6 => Self::SegmentLevels,
+            7 => Self::PixelChunk,
+            8 => Self::Detections,
             _ => return None,
         })
+    }
+
+    /// The type of `code` in a packet of `version`: a version-1 packet has no adaptive-beam
+    /// messages.
+    pub fn from_code_in(code: u8, version: u16) -> Option<Self> {
+        Self::from_code(code).filter(|k| k.version() <= version)
     }
 
     pub fn code(self) -> u8 {
         self as u8
     }
 
+    /// The protocol version that introduced this message (and that it is written with).
+    pub fn version(self) -> u16 {
+        match self {
+            Self::SegmentLevels | Self::PixelChunk | Self::Detections => 2,
+            _ => 1,
+        }
+    }
+
     /// Every message type, in code order.
-    pub const ALL: [MessageKind; 5] = [
+    pub const ALL: [MessageKind; 8] = [
         Self::VehiclePose,
         Self::LampState,
         Self::HeadPose,
         Self::FrameRequest,
         Self::FrameAck,
+        Self::SegmentLevels,
+        Self::PixelChunk,
+        Self::Detections,
     ];
 
     /// The type of a JSON message's `"type"` name.
@@ -73,6 +113,9 @@ impl MessageKind {
             Self::HeadPose => "head_pose",
             Self::FrameRequest => "frame_request",
             Self::FrameAck => "frame_ack",
+            Self::SegmentLevels => "segment_levels",
+            Self::PixelChunk => "pixel_chunk",
+            Self::Detections => "detections",
         }
     }
 }
@@ -167,6 +210,109 @@ pub struct FrameAck {
     pub dropped_count: u32,
 }
 
+/// Version 2: the levels of every segment of one matrix (segmented) lamp, in the module's
+/// segment order.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SegmentLevels {
+    pub vehicle: u32,
+    /// Lamp index in the vehicle's lamp list, below [`MAX_LAMP_INDEX`].
+    pub lamp: u16,
+    /// One level per segment, each in [0, 1] (1 to [`MAX_SEGMENTS`] of them).
+    pub levels: Vec<f32>,
+}
+
+/// Version 2: one chunk of a pixel lamp's transmission image. The image (`width` × `height`
+/// pixels, row 0 at the top, each one byte: transmission = value / 255) is cut into
+/// `chunk_count` chunks of `chunk_px` pixels in row-major order, the last one shorter; chunk
+/// `chunk_index` carries pixels `chunk_index · chunk_px …` of it. The receiver reassembles the
+/// chunks of one `frame_id` ([`crate::receiver`]) and applies the image once it is whole.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PixelChunk {
+    pub vehicle: u32,
+    pub lamp: u16,
+    /// 0: one byte per pixel, transmission = value / 255 (the only encoding so far).
+    pub encoding: u8,
+    /// Per lamp; a newer id (serial arithmetic, as sequence numbers) replaces an unfinished frame.
+    pub frame_id: u32,
+    pub width: u16,
+    pub height: u16,
+    pub chunk_px: u32,
+    pub chunk_index: u16,
+    pub chunk_count: u16,
+    /// The chunk's pixels (base64 in the JSON form).
+    #[serde(with = "base64_bytes")]
+    pub data: Vec<u8>,
+}
+
+impl PixelChunk {
+    /// Pixels in the whole frame.
+    pub fn frame_px(&self) -> u64 {
+        self.width as u64 * self.height as u64
+    }
+
+    /// The pixels chunk `index` of a frame of `frame_px` pixels in chunks of `chunk_px` carries.
+    pub fn chunk_len(frame_px: u64, chunk_px: u32, index: u16) -> u64 {
+        let start = index as u64 * chunk_px as u64;
+        frame_px.saturating_sub(start).min(chunk_px as u64)
+    }
+
+    /// The chunks of one frame: `pixels` (row-major, `width` × `height` bytes) cut into chunks of
+    /// `chunk_px` (at most [`MAX_PIXEL_CHUNK_PX`]). None when the sizes do not fit the format.
+    pub fn split(
+        vehicle: u32,
+        lamp: u16,
+        frame_id: u32,
+        width: u16,
+        height: u16,
+        pixels: &[u8],
+        chunk_px: u32,
+    ) -> Option<Vec<PixelChunk>> {
+        let n = width as usize * height as usize;
+        if pixels.len() != n || n == 0 || chunk_px == 0 || chunk_px > MAX_PIXEL_CHUNK_PX {
+            return None;
+        }
+        let count = u16::try_from(n.div_ceil(chunk_px as usize)).ok()?;
+        Some(
+            pixels
+                .chunks(chunk_px as usize)
+                .enumerate()
+                .map(|(i, data)| PixelChunk {
+                    vehicle,
+                    lamp,
+                    encoding: 0,
+                    frame_id,
+                    width,
+                    height,
+                    chunk_px,
+                    chunk_index: i as u16,
+                    chunk_count: count,
+                    data: data.to_vec(),
+                })
+                .collect(),
+        )
+    }
+}
+
+/// One point of a detection list: a point of road user `id` to keep out of the beam.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DetectedPoint {
+    /// Stable across messages for the same road user.
+    pub id: u32,
+    pub position_m: [f64; 3],
+}
+
+/// Version 2: the road users a detector sees now, as points to protect (eyes, mirrors, lamps),
+/// for the own vehicle's glare-free high beam. Each message is one detector frame; the law holds
+/// a road user for its hold time after its last detection.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Detections {
+    /// [`EyeFrame::World`] or [`EyeFrame::Vehicle`] (the own vehicle's frame).
+    pub frame: EyeFrame,
+    /// How long before this message the points were seen, µs (the detector's latency).
+    pub age_us: u32,
+    pub points: Vec<DetectedPoint>,
+}
+
 /// One message of the protocol.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "type", rename_all = "snake_case")]
@@ -176,6 +322,84 @@ pub enum Message {
     HeadPose(HeadPose),
     FrameRequest(FrameRequest),
     FrameAck(FrameAck),
+    SegmentLevels(SegmentLevels),
+    PixelChunk(PixelChunk),
+    Detections(Detections),
+}
+
+/// Standard base64 (RFC 4648 §4, with padding) for the JSON form of [`PixelChunk::data`].
+pub mod base64_bytes {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    const ALPHABET: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+
+    pub fn encode(bytes: &[u8]) -> String {
+        let mut out = String::with_capacity(bytes.len().div_ceil(3) * 4);
+        for c in bytes.chunks(3) {
+            let n = (c[0] as u32) << 16
+                | (c.get(1).copied().unwrap_or(0) as u32) << 8
+                | c.get(2).copied().unwrap_or(0) as u32;
+            for i in 0..4 {
+                if i <= c.len() {
+                    out.push(ALPHABET[(n >> (18 - 6 * i)) as usize & 63] as char);
+                } else {
+                    out.push('=');
+                }
+            }
+        }
+        out
+    }
+
+    /// Refuses a length that is not a multiple of 4, a character outside the alphabet,
+    /// padding anywhere but at the end, and non-zero bits under the padding (one text per
+    /// byte string).
+    pub fn decode(text: &str) -> Result<Vec<u8>, String> {
+        let b = text.as_bytes();
+        if !b.len().is_multiple_of(4) {
+            return Err(format!(
+                "base64 of {} characters (not a multiple of 4)",
+                b.len()
+            ));
+        }
+        let value = |c: u8| -> Option<u32> {
+            Some(match c {
+                b'A'..=b'Z' => c - b'A',
+                b'a'..=b'z' => c - b'a' + 26,
+                b'0'..=b'9' => c - b'0' + 52,
+                b'+' => 62,
+                b'/' => 63,
+                _ => return None,
+            } as u32)
+        };
+        let mut out = Vec::with_capacity(b.len() / 4 * 3);
+        let quads = b.len() / 4;
+        for (q, c) in b.chunks(4).enumerate() {
+            let pad = c.iter().rev().take_while(|&&x| x == b'=').count();
+            if pad > 2 || (pad > 0 && q + 1 != quads) {
+                return Err("base64 padding in the middle or more than two `=`".into());
+            }
+            let mut n = 0u32;
+            for &x in &c[..4 - pad] {
+                n = n << 6 | value(x).ok_or_else(|| format!("{:?} is not base64", x as char))?;
+            }
+            n <<= 6 * pad as u32;
+            let bytes = [(n >> 16) as u8, (n >> 8) as u8, n as u8];
+            if bytes[3 - pad..].iter().any(|&x| x != 0) {
+                return Err("base64 with bits set under its padding".into());
+            }
+            out.extend_from_slice(&bytes[..3 - pad]);
+        }
+        Ok(out)
+    }
+
+    pub fn serialize<S: Serializer>(bytes: &[u8], s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(&encode(bytes))
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<u8>, D::Error> {
+        let text = <std::borrow::Cow<'de, str>>::deserialize(d)?;
+        decode(&text).map_err(serde::de::Error::custom)
+    }
 }
 
 impl Message {
@@ -186,14 +410,20 @@ impl Message {
             Message::HeadPose(_) => MessageKind::HeadPose,
             Message::FrameRequest(_) => MessageKind::FrameRequest,
             Message::FrameAck(_) => MessageKind::FrameAck,
+            Message::SegmentLevels(_) => MessageKind::SegmentLevels,
+            Message::PixelChunk(_) => MessageKind::PixelChunk,
+            Message::Detections(_) => MessageKind::Detections,
         }
     }
 
-    /// The vehicle a message is about (sequence numbers are kept per kind and vehicle).
+    /// The vehicle a message is about (sequence numbers are kept per kind and vehicle); a
+    /// detection list is the own vehicle's.
     pub fn vehicle(&self) -> u32 {
         match self {
             Message::VehiclePose(p) => p.vehicle,
             Message::LampState(l) => l.vehicle,
+            Message::SegmentLevels(l) => l.vehicle,
+            Message::PixelChunk(c) => c.vehicle,
             _ => OWN_VEHICLE,
         }
     }
@@ -224,14 +454,16 @@ pub enum DecodeError {
     Truncated { needed: usize, found: usize },
     #[error("bad magic {found:02x?} (expected \"NDSL\" or a JSON object)")]
     BadMagic { found: [u8; 4] },
-    #[error("unknown protocol version {found} (this build reads version {VERSION})")]
+    #[error(
+        "unknown protocol version {found} (this build reads versions {MIN_VERSION} to {VERSION})"
+    )]
     UnknownVersion { found: u16 },
     #[error("length mismatch: header says {declared} bytes in all, datagram has {found}")]
     LengthMismatch { declared: usize, found: usize },
     #[error("bad CRC-32: computed {computed:#010x}, packet says {stored:#010x}")]
     BadChecksum { computed: u32, stored: u32 },
-    #[error("unknown message type {code}")]
-    UnknownType { code: u8 },
+    #[error("unknown message type {code} in a version-{version} packet")]
+    UnknownType { code: u8, version: u16 },
     /// A JSON message whose `"type"` names no message.
     #[error("unknown message type {name:?}")]
     UnknownTypeName { name: String },
@@ -270,11 +502,16 @@ const LAMP_LEN: usize = 24;
 const HEAD_POSE_LEN: usize = 28;
 const FRAME_REQUEST_LEN: usize = 4;
 const FRAME_ACK_LEN: usize = 32;
+const SEGMENT_LEVELS_HEAD_LEN: usize = 8;
+const PIXEL_CHUNK_HEAD_LEN: usize = 24;
+const DETECTIONS_HEAD_LEN: usize = 8;
+const DETECTED_POINT_LEN: usize = 32;
 
 // ---------------------------------------------------------------- encoding
 
-/// Encodes a packet in the binary form. Fails only on values the format cannot carry (too many
-/// lamps); values are not otherwise validated here, so tests can build bad packets.
+/// Encodes a packet in the binary form, with the oldest version that has its message. Fails only
+/// on values the format cannot carry (too many lamps, segments, points or pixels for their
+/// fields); values are not otherwise validated here, so tests can build bad packets.
 pub fn encode(header: &Header, message: &Message) -> Result<Vec<u8>, DecodeError> {
     let mut payload = Vec::with_capacity(64);
     match message {
@@ -329,10 +566,62 @@ pub fn encode(header: &Header, message: &Message) -> Result<Vec<u8>, DecodeError
             payload.extend_from_slice(&a.latency_us.to_le_bytes());
             payload.extend_from_slice(&a.dropped_count.to_le_bytes());
         }
+        Message::SegmentLevels(l) => {
+            if l.levels.len() > MAX_SEGMENTS {
+                return Err(DecodeError::InvalidValue(format!(
+                    "{} segment levels in one message (at most {MAX_SEGMENTS})",
+                    l.levels.len()
+                )));
+            }
+            payload.extend_from_slice(&l.vehicle.to_le_bytes());
+            payload.extend_from_slice(&l.lamp.to_le_bytes());
+            payload.extend_from_slice(&(l.levels.len() as u16).to_le_bytes());
+            for v in &l.levels {
+                payload.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+        Message::PixelChunk(c) => {
+            if c.data.len() > MAX_PIXEL_CHUNK_PX as usize {
+                return Err(DecodeError::InvalidValue(format!(
+                    "{} pixels in one chunk (at most {MAX_PIXEL_CHUNK_PX})",
+                    c.data.len()
+                )));
+            }
+            payload.extend_from_slice(&c.vehicle.to_le_bytes());
+            payload.extend_from_slice(&c.lamp.to_le_bytes());
+            payload.push(c.encoding);
+            payload.push(0);
+            payload.extend_from_slice(&c.frame_id.to_le_bytes());
+            payload.extend_from_slice(&c.width.to_le_bytes());
+            payload.extend_from_slice(&c.height.to_le_bytes());
+            payload.extend_from_slice(&c.chunk_px.to_le_bytes());
+            payload.extend_from_slice(&c.chunk_index.to_le_bytes());
+            payload.extend_from_slice(&c.chunk_count.to_le_bytes());
+            payload.extend_from_slice(&c.data);
+        }
+        Message::Detections(d) => {
+            if d.points.len() > MAX_DETECTION_POINTS {
+                return Err(DecodeError::InvalidValue(format!(
+                    "{} detected points in one message (at most {MAX_DETECTION_POINTS})",
+                    d.points.len()
+                )));
+            }
+            payload.extend_from_slice(&(d.points.len() as u16).to_le_bytes());
+            payload.push(d.frame as u8);
+            payload.push(0);
+            payload.extend_from_slice(&d.age_us.to_le_bytes());
+            for p in &d.points {
+                payload.extend_from_slice(&p.id.to_le_bytes());
+                payload.extend_from_slice(&0u32.to_le_bytes());
+                for v in p.position_m {
+                    payload.extend_from_slice(&v.to_le_bytes());
+                }
+            }
+        }
     }
     let mut out = Vec::with_capacity(HEADER_LEN + payload.len() + TRAILER_LEN);
     out.extend_from_slice(&MAGIC);
-    out.extend_from_slice(&VERSION.to_le_bytes());
+    out.extend_from_slice(&message.kind().version().to_le_bytes());
     out.push(message.kind().code());
     out.push(header.flags);
     out.extend_from_slice(&header.sequence.to_le_bytes());
@@ -414,7 +703,7 @@ pub fn decode(bytes: &[u8]) -> Result<Packet, DecodeError> {
     }
     let mut r = Reader { bytes, at: 4 };
     let version = r.u16();
-    if version != VERSION {
+    if !(MIN_VERSION..=VERSION).contains(&version) {
         return Err(DecodeError::UnknownVersion { found: version });
     }
     if bytes.len() < HEADER_LEN + TRAILER_LEN {
@@ -447,7 +736,8 @@ pub fn decode(bytes: &[u8]) -> Result<Packet, DecodeError> {
     if computed != stored {
         return Err(DecodeError::BadChecksum { computed, stored });
     }
-    let kind = MessageKind::from_code(code).ok_or(DecodeError::UnknownType { code })?;
+    let kind = MessageKind::from_code_in(code, version)
+        .ok_or(DecodeError::UnknownType { code, version })?;
     let payload = &body[HEADER_LEN..];
     let expected = expected_payload_len(kind, payload);
     if payload.len() != expected {
@@ -491,6 +781,18 @@ fn expected_payload_len(kind: MessageKind, payload: &[u8]) -> usize {
         MessageKind::HeadPose => HEAD_POSE_LEN,
         MessageKind::FrameRequest => FRAME_REQUEST_LEN,
         MessageKind::FrameAck => FRAME_ACK_LEN,
+        MessageKind::SegmentLevels => match payload.get(6..8) {
+            Some(n) => SEGMENT_LEVELS_HEAD_LEN + 4 * u16::from_le_bytes([n[0], n[1]]) as usize,
+            None => SEGMENT_LEVELS_HEAD_LEN,
+        },
+        // The data's length is checked against the chunk's fields with the values.
+        MessageKind::PixelChunk => payload.len().max(PIXEL_CHUNK_HEAD_LEN),
+        MessageKind::Detections => match payload.get(0..2) {
+            Some(n) => {
+                DETECTIONS_HEAD_LEN + DETECTED_POINT_LEN * u16::from_le_bytes([n[0], n[1]]) as usize
+            }
+            None => DETECTIONS_HEAD_LEN,
+        },
     }
 }
 
@@ -573,6 +875,79 @@ fn decode_payload(kind: MessageKind, payload: &[u8]) -> Result<Message, DecodeEr
             latency_us: r.u32(),
             dropped_count: r.u32(),
         }),
+        MessageKind::SegmentLevels => {
+            let vehicle = r.u32();
+            let lamp = r.u16();
+            let count = r.u16() as usize;
+            if count > MAX_SEGMENTS {
+                return Err(DecodeError::InvalidValue(format!(
+                    "{count} segment levels in one message (at most {MAX_SEGMENTS})"
+                )));
+            }
+            Message::SegmentLevels(SegmentLevels {
+                vehicle,
+                lamp,
+                levels: (0..count).map(|_| r.f32()).collect(),
+            })
+        }
+        MessageKind::PixelChunk => {
+            let vehicle = r.u32();
+            let lamp = r.u16();
+            let encoding = r.u8();
+            if r.u8() != 0 {
+                return Err(DecodeError::InvalidValue(
+                    "pixel-chunk reserved byte 7 is not zero".into(),
+                ));
+            }
+            Message::PixelChunk(PixelChunk {
+                vehicle,
+                lamp,
+                encoding,
+                frame_id: r.u32(),
+                width: r.u16(),
+                height: r.u16(),
+                chunk_px: r.u32(),
+                chunk_index: r.u16(),
+                chunk_count: r.u16(),
+                data: payload.get(PIXEL_CHUNK_HEAD_LEN..).unwrap_or(&[]).to_vec(),
+            })
+        }
+        MessageKind::Detections => {
+            let count = r.u16() as usize;
+            let code = r.u8();
+            if r.u8() != 0 {
+                return Err(DecodeError::InvalidValue(
+                    "detections reserved byte 3 is not zero".into(),
+                ));
+            }
+            let frame = EyeFrame::from_code(code).ok_or_else(|| {
+                DecodeError::InvalidValue(format!("unknown detection frame code {code}"))
+            })?;
+            let age_us = r.u32();
+            if count > MAX_DETECTION_POINTS {
+                return Err(DecodeError::InvalidValue(format!(
+                    "{count} detected points in one message (at most {MAX_DETECTION_POINTS})"
+                )));
+            }
+            let mut points = Vec::with_capacity(count);
+            for _ in 0..count {
+                let id = r.u32();
+                if r.u32() != 0 {
+                    return Err(DecodeError::InvalidValue(format!(
+                        "detected point of road user {id}: reserved bytes are not zero"
+                    )));
+                }
+                points.push(DetectedPoint {
+                    id,
+                    position_m: [r.f64(), r.f64(), r.f64()],
+                });
+            }
+            Message::Detections(Detections {
+                frame,
+                age_us,
+                points,
+            })
+        }
     })
 }
 
@@ -663,6 +1038,92 @@ pub fn validate(message: &Message) -> Result<(), DecodeError> {
         }
         Message::HeadPose(h) => position("head position_m", &h.position_m)?,
         Message::FrameRequest(_) | Message::FrameAck(_) => {}
+        Message::SegmentLevels(l) => {
+            lamp_index(l.lamp)?;
+            if l.levels.is_empty() || l.levels.len() > MAX_SEGMENTS {
+                return Err(DecodeError::InvalidValue(format!(
+                    "{} segment levels (1 to {MAX_SEGMENTS})",
+                    l.levels.len()
+                )));
+            }
+            if let Some(i) = l.levels.iter().position(|v| !(0.0..=1.0).contains(v)) {
+                return Err(DecodeError::InvalidValue(format!(
+                    "lamp {}: segment {i} level {} is outside [0, 1]",
+                    l.lamp, l.levels[i]
+                )));
+            }
+        }
+        Message::PixelChunk(c) => {
+            lamp_index(c.lamp)?;
+            if c.encoding != 0 {
+                return Err(DecodeError::InvalidValue(format!(
+                    "pixel encoding {} (0 is the only one)",
+                    c.encoding
+                )));
+            }
+            let side = 1..=MAX_PIXEL_SIDE;
+            if !side.contains(&c.width)
+                || !side.contains(&c.height)
+                || c.frame_px() > MAX_PIXEL_FRAME_PX as u64
+            {
+                return Err(DecodeError::InvalidValue(format!(
+                    "pixel frame {} × {} (each side 1 … {MAX_PIXEL_SIDE}, at most {MAX_PIXEL_FRAME_PX} pixels)",
+                    c.width, c.height
+                )));
+            }
+            if !(1..=MAX_PIXEL_CHUNK_PX).contains(&c.chunk_px) {
+                return Err(DecodeError::InvalidValue(format!(
+                    "chunk_px {} (1 … {MAX_PIXEL_CHUNK_PX})",
+                    c.chunk_px
+                )));
+            }
+            let count = c.frame_px().div_ceil(c.chunk_px as u64);
+            if c.chunk_count as u64 != count || c.chunk_index >= c.chunk_count {
+                return Err(DecodeError::InvalidValue(format!(
+                    "chunk {} of {}: a {} × {} frame in chunks of {} pixels has {count}",
+                    c.chunk_index, c.chunk_count, c.width, c.height, c.chunk_px
+                )));
+            }
+            let want = PixelChunk::chunk_len(c.frame_px(), c.chunk_px, c.chunk_index);
+            if c.data.len() as u64 != want {
+                return Err(DecodeError::InvalidValue(format!(
+                    "chunk {} carries {} pixels, expected {want}",
+                    c.chunk_index,
+                    c.data.len()
+                )));
+            }
+        }
+        Message::Detections(d) => {
+            if d.frame == EyeFrame::Room {
+                return Err(DecodeError::InvalidValue(
+                    "detections in the room frame (world or vehicle only)".into(),
+                ));
+            }
+            if d.age_us > MAX_DETECTION_AGE_US {
+                return Err(DecodeError::InvalidValue(format!(
+                    "detection age {} µs is beyond {MAX_DETECTION_AGE_US} µs",
+                    d.age_us
+                )));
+            }
+            if d.points.len() > MAX_DETECTION_POINTS {
+                return Err(DecodeError::InvalidValue(format!(
+                    "{} detected points (at most {MAX_DETECTION_POINTS})",
+                    d.points.len()
+                )));
+            }
+            for p in &d.points {
+                position("detected position_m", &p.position_m)?;
+            }
+        }
+    }
+    Ok(())
+}
+
+fn lamp_index(index: u16) -> Result<(), DecodeError> {
+    if index >= MAX_LAMP_INDEX {
+        return Err(DecodeError::InvalidValue(format!(
+            "lamp index {index} is not below {MAX_LAMP_INDEX}"
+        )));
     }
     Ok(())
 }
@@ -686,7 +1147,7 @@ struct JsonPacket {
 /// Encodes a packet as one line of JSON (no trailing newline).
 pub fn encode_json(header: &Header, message: &Message) -> String {
     let p = JsonPacket {
-        v: VERSION,
+        v: message.kind().version(),
         seq: header.sequence,
         t_us: header.timestamp_us,
         reset: header.flags & FLAG_STREAM_RESET != 0,
@@ -707,6 +1168,9 @@ const JSON_LAMP_FIELDS: [&str; 6] = [
     "aim_pitch_deg",
     "segment_mask",
 ];
+
+/// Fields of one point in a JSON `detections`.
+const JSON_POINT_FIELDS: [&str; 2] = ["id", "position_m"];
 
 /// The payload fields of a JSON message of `kind` (the names of the byte tables).
 fn json_payload_fields(kind: MessageKind) -> &'static [&'static str] {
@@ -731,6 +1195,20 @@ fn json_payload_fields(kind: MessageKind) -> &'static [&'static str] {
             "latency_us",
             "dropped_count",
         ],
+        MessageKind::SegmentLevels => &["vehicle", "lamp", "levels"],
+        MessageKind::PixelChunk => &[
+            "vehicle",
+            "lamp",
+            "encoding",
+            "frame_id",
+            "width",
+            "height",
+            "chunk_px",
+            "chunk_index",
+            "chunk_count",
+            "data",
+        ],
+        MessageKind::Detections => &["frame", "age_us", "points"],
     }
 }
 
@@ -751,7 +1229,7 @@ pub fn decode_json(bytes: &[u8]) -> Result<Packet, DecodeError> {
         .as_u64()
         .and_then(|v| u16::try_from(v).ok())
         .ok_or_else(|| bad("`v` is not an integer 0…65535".into()))?;
-    if version != VERSION {
+    if !(MIN_VERSION..=VERSION).contains(&version) {
         return Err(DecodeError::UnknownVersion { found: version });
     }
     let name = object
@@ -759,9 +1237,11 @@ pub fn decode_json(bytes: &[u8]) -> Result<Packet, DecodeError> {
         .ok_or_else(|| bad("missing field `type`".into()))?
         .as_str()
         .ok_or_else(|| bad("`type` is not a string".into()))?;
-    let kind = MessageKind::from_name(name).ok_or_else(|| DecodeError::UnknownTypeName {
-        name: name.chars().take(64).collect(),
-    })?;
+    let kind = MessageKind::from_name(name)
+        .filter(|k| k.version() <= version)
+        .ok_or_else(|| DecodeError::UnknownTypeName {
+            name: name.chars().take(64).collect(),
+        })?;
     let fields = json_payload_fields(kind);
     let unknown = |key: &String, place: &str| {
         bad(format!(
@@ -774,13 +1254,15 @@ pub fn decode_json(bytes: &[u8]) -> Result<Packet, DecodeError> {
             return Err(unknown(key, &format!("a {name} message")));
         }
     }
-    if let Some(lamps) = object.get("lamps").and_then(|l| l.as_array()) {
-        for lamp in lamps.iter().filter_map(|l| l.as_object()) {
-            if let Some(key) = lamp
-                .keys()
-                .find(|k| !JSON_LAMP_FIELDS.contains(&k.as_str()))
-            {
-                return Err(unknown(key, "a lamp"));
+    for (list, allowed, place) in [
+        ("lamps", &JSON_LAMP_FIELDS[..], "a lamp"),
+        ("points", &JSON_POINT_FIELDS[..], "a detected point"),
+    ] {
+        if let Some(items) = object.get(list).and_then(|l| l.as_array()) {
+            for item in items.iter().filter_map(|l| l.as_object()) {
+                if let Some(key) = item.keys().find(|k| !allowed.contains(&k.as_str())) {
+                    return Err(unknown(key, place));
+                }
             }
         }
     }
@@ -845,7 +1327,269 @@ mod tests {
                 latency_us: 1234,
                 dropped_count: 3,
             }),
+            Message::SegmentLevels(SegmentLevels {
+                vehicle: 0,
+                lamp: 2,
+                levels: vec![1.0, 0.0, 0.25, 0.5],
+            }),
+            Message::PixelChunk(PixelChunk {
+                vehicle: 0,
+                lamp: 3,
+                encoding: 0,
+                frame_id: 17,
+                width: 5,
+                height: 3,
+                chunk_px: 6,
+                chunk_index: 2,
+                chunk_count: 3,
+                data: vec![0, 128, 255],
+            }),
+            Message::Detections(Detections {
+                frame: EyeFrame::Vehicle,
+                age_us: 50_000,
+                points: vec![
+                    DetectedPoint {
+                        id: 1,
+                        position_m: [100.0, 1.75, 1.2],
+                    },
+                    DetectedPoint {
+                        id: 1,
+                        position_m: [101.9, 2.1, 0.65],
+                    },
+                ],
+            }),
         ]
+    }
+
+    fn fix_crc(b: &mut [u8]) {
+        let n = b.len() - 4;
+        let c = crc32fast::hash(&b[..n]);
+        b[n..].copy_from_slice(&c.to_le_bytes());
+    }
+
+    /// A version-1 message is written as version 1, byte for byte as before version 2; the
+    /// adaptive-beam messages as version 2. A version-1 packet or JSON line naming a version-2
+    /// message is `unknown_type` (version 1 has no such type); version 3 is `unknown_version`.
+    #[test]
+    fn versions_one_and_two() {
+        for m in sample_messages() {
+            let b = encode(&Header::default(), &m).unwrap();
+            let v = u16::from_le_bytes([b[4], b[5]]);
+            assert_eq!(v, m.kind().version(), "{m:?}");
+            let line = encode_json(&Header::default(), &m);
+            assert!(line.starts_with(&format!("{{\"v\":{v},")), "{line}");
+            if v == 2 {
+                let mut old = b.clone();
+                old[4] = 1;
+                fix_crc(&mut old);
+                assert_eq!(decode(&old).unwrap_err().reason(), "unknown_type");
+                let old_line = line.replacen("\"v\":2", "\"v\":1", 1);
+                assert_eq!(
+                    decode_json(old_line.as_bytes()).unwrap_err().reason(),
+                    "unknown_type"
+                );
+            } else {
+                // A version-2 sender may write every message as version 2.
+                let mut new = b.clone();
+                new[4] = 2;
+                fix_crc(&mut new);
+                assert_eq!(decode(&new).unwrap().message, m);
+            }
+            let mut v3 = b.clone();
+            v3[4] = 3;
+            fix_crc(&mut v3);
+            assert_eq!(decode(&v3).unwrap_err().reason(), "unknown_version");
+        }
+        // The segment_levels layout: vehicle, lamp, count, then f32 levels.
+        let b = encode(&Header::default(), &sample_messages()[5]).unwrap();
+        assert_eq!(b[6], 6);
+        assert_eq!(b.len(), 24 + 8 + 4 * 4 + 4);
+        assert_eq!(&b[24 + 4..24 + 8], &[2, 0, 4, 0]);
+        assert_eq!(
+            f32::from_le_bytes(b[24 + 16..24 + 20].try_into().unwrap()),
+            0.25
+        );
+        // pixel_chunk: a 24-byte head, then the pixels.
+        let b = encode(&Header::default(), &sample_messages()[6]).unwrap();
+        assert_eq!(b.len(), 24 + 24 + 3 + 4);
+        assert_eq!(&b[24 + 8..24 + 12], &17u32.to_le_bytes());
+        assert_eq!(&b[24 + 16..24 + 24], &[6, 0, 0, 0, 2, 0, 3, 0]);
+        assert_eq!(&b[48..51], &[0, 128, 255]);
+        // detections: count, frame, reserved, age, then 32 bytes a point.
+        let b = encode(&Header::default(), &sample_messages()[7]).unwrap();
+        assert_eq!(b.len(), 24 + 8 + 2 * 32 + 4);
+        assert_eq!(&b[24..28], &[2, 0, 1, 0]);
+        assert_eq!(
+            f64::from_le_bytes(b[24 + 8 + 32 + 8..24 + 8 + 32 + 16].try_into().unwrap()),
+            101.9
+        );
+    }
+
+    /// Split, then every chunk decodes and carries its part; sizes that disagree are refused.
+    #[test]
+    fn pixel_frames_split_into_chunks_that_check_their_sizes() {
+        let pixels: Vec<u8> = (0..1600u32 * 800).map(|i| (i % 251) as u8).collect();
+        let chunks = PixelChunk::split(0, 2, 9, 1600, 800, &pixels, 60_000).unwrap();
+        assert_eq!(chunks.len(), 22);
+        let mut joined = Vec::new();
+        for c in &chunks {
+            let b = encode(&Header::default(), &Message::PixelChunk(c.clone())).unwrap();
+            assert!(b.len() <= 65_507);
+            let Message::PixelChunk(back) = decode(&b).unwrap().message else {
+                panic!("a chunk")
+            };
+            joined.extend_from_slice(&back.data);
+        }
+        assert_eq!(joined, pixels);
+        assert_eq!(chunks[21].data.len(), 1_280_000 - 21 * 60_000);
+        assert!(PixelChunk::split(0, 2, 9, 1600, 800, &pixels[1..], 60_000).is_none());
+        assert!(PixelChunk::split(0, 2, 9, 1600, 800, &pixels, MAX_PIXEL_CHUNK_PX + 1).is_none());
+        // 1.28 M pixels in chunks of 1: more than 65 535 chunks.
+        assert!(PixelChunk::split(0, 2, 9, 1600, 800, &pixels, 1).is_none());
+
+        let Message::PixelChunk(good) = sample_messages()[6].clone() else {
+            panic!()
+        };
+        let reason = |c: PixelChunk| {
+            decode(&encode(&Header::default(), &Message::PixelChunk(c)).unwrap())
+                .unwrap_err()
+                .reason()
+        };
+        for bad in [
+            PixelChunk {
+                data: vec![1, 2],
+                ..good.clone()
+            },
+            PixelChunk {
+                chunk_count: 4,
+                ..good.clone()
+            },
+            PixelChunk {
+                chunk_index: 3,
+                ..good.clone()
+            },
+            PixelChunk {
+                encoding: 1,
+                ..good.clone()
+            },
+            PixelChunk {
+                width: 0,
+                ..good.clone()
+            },
+            PixelChunk {
+                width: 8192,
+                height: 8192,
+                ..good.clone()
+            },
+            PixelChunk {
+                chunk_px: 0,
+                ..good.clone()
+            },
+            PixelChunk {
+                lamp: MAX_LAMP_INDEX,
+                ..good.clone()
+            },
+        ] {
+            assert_eq!(reason(bad.clone()), "invalid_value", "{bad:?}");
+        }
+        let mut short = encode(&Header::default(), &Message::PixelChunk(good)).unwrap();
+        short.truncate(24 + 16);
+        short[20..22].copy_from_slice(&16u16.to_le_bytes());
+        short.extend_from_slice(&[0; 4]);
+        fix_crc(&mut short);
+        assert_eq!(decode(&short).unwrap_err().reason(), "bad_payload_size");
+    }
+
+    #[test]
+    fn levels_and_detections_are_range_checked() {
+        let reason = |m: Message| {
+            decode(&encode(&Header::default(), &m).unwrap())
+                .unwrap_err()
+                .reason()
+        };
+        let Message::SegmentLevels(l) = sample_messages()[5].clone() else {
+            panic!()
+        };
+        for levels in [vec![], vec![1.5], vec![f32::NAN], vec![-0.1, 1.0]] {
+            let m = Message::SegmentLevels(SegmentLevels {
+                levels,
+                ..l.clone()
+            });
+            assert_eq!(reason(m), "invalid_value");
+        }
+        let Message::Detections(d) = sample_messages()[7].clone() else {
+            panic!()
+        };
+        let bad = [
+            Detections {
+                frame: EyeFrame::Room,
+                ..d.clone()
+            },
+            Detections {
+                age_us: MAX_DETECTION_AGE_US + 1,
+                ..d.clone()
+            },
+            Detections {
+                points: vec![DetectedPoint {
+                    id: 1,
+                    position_m: [f64::NAN, 0.0, 0.0],
+                }],
+                ..d.clone()
+            },
+        ];
+        for b in bad {
+            assert_eq!(reason(Message::Detections(b)), "invalid_value");
+        }
+        let too_many = Detections {
+            points: vec![d.points[0]; MAX_DETECTION_POINTS + 1],
+            ..d
+        };
+        assert!(encode(&Header::default(), &Message::Detections(too_many)).is_err());
+        let doc = r#"{"v":2,"seq":3,"type":"detections","frame":"vehicle","age_us":0,"points":[{"id":1,"position_m":[50.0,1.75,1.2],"speed":1}]}"#;
+        assert_eq!(
+            decode_json(doc.as_bytes()).unwrap_err().reason(),
+            "bad_json"
+        );
+        assert!(decode_json(doc.replace(r#","speed":1"#, "").as_bytes()).is_ok());
+    }
+
+    /// Every JSON example of docs/sim-protocol.md is a message this decoder accepts.
+    #[test]
+    fn the_documents_examples_decode() {
+        let doc = std::fs::read_to_string(
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/sim-protocol.md"),
+        )
+        .unwrap();
+        let lines: Vec<&str> = doc.lines().filter(|l| l.starts_with("{\"v\":")).collect();
+        assert!(lines.len() >= 7);
+        let mut kinds = Vec::new();
+        for l in lines {
+            let p = decode_json(l.as_bytes()).unwrap_or_else(|e| panic!("{l}: {e}"));
+            kinds.push(p.message.kind());
+        }
+        for k in [
+            MessageKind::SegmentLevels,
+            MessageKind::PixelChunk,
+            MessageKind::Detections,
+        ] {
+            assert!(kinds.contains(&k), "no example of {k:?}");
+        }
+    }
+
+    #[test]
+    fn base64_round_trips_and_refuses_what_is_not_base64() {
+        use super::base64_bytes::{decode, encode};
+        for n in 0..8u8 {
+            let bytes: Vec<u8> = (0..n)
+                .map(|i| i.wrapping_mul(97).wrapping_add(200))
+                .collect();
+            assert_eq!(decode(&encode(&bytes)).unwrap(), bytes);
+        }
+        assert_eq!(encode(b"foobar"), "Zm9vYmFy");
+        assert_eq!(encode(b"fo"), "Zm8=");
+        for bad in ["Zm8", "Zm8=Zm8=", "Zm9=", "Z===", "Zm*v", "Zm8 "] {
+            assert!(decode(bad).is_err(), "{bad}");
+        }
     }
 
     #[test]
@@ -936,7 +1680,7 @@ mod tests {
         b[0] = b'X';
         assert_eq!(reason(&b), "bad_magic");
         let mut b = good.clone();
-        b[4] = 2;
+        b[4] = 3;
         assert_eq!(reason(&b), "unknown_version");
         let mut b = good.clone();
         b.push(0);
@@ -1034,10 +1778,10 @@ mod tests {
         for cut in 0..good.len() {
             assert_eq!(reason(&good[..cut]), "truncated", "first {cut} bytes");
         }
-        let mut v2 = good.clone();
-        v2[4] = 2;
-        for cut in 6..=v2.len() {
-            assert_eq!(reason(&v2[..cut]), "unknown_version", "first {cut} bytes");
+        let mut v3 = good.clone();
+        v3[4] = 3;
+        for cut in 6..=v3.len() {
+            assert_eq!(reason(&v3[..cut]), "unknown_version", "first {cut} bytes");
         }
     }
 
@@ -1102,7 +1846,7 @@ mod tests {
             "bad_json"
         );
         assert_eq!(reason(r#"{"v":"1","seq":9}"#), "bad_json");
-        assert_eq!(reason(r#"{"v":2,"type":"nonsense"}"#), "unknown_version");
+        assert_eq!(reason(r#"{"v":3,"type":"nonsense"}"#), "unknown_version");
         assert_eq!(reason("[1, 2]"), "bad_magic");
         // A lamp with a field of another message.
         let lamp = r#"{"v":1,"seq":4,"type":"lamp_state","vehicle":0,"lamps":[{"index":0,"on":true,"dim":1.0,"aim_yaw_deg":0.0,"aim_pitch_deg":0.0,"segment_mask":1,"yaw_deg":0.0}]}"#;
@@ -1136,7 +1880,7 @@ mod tests {
 
         #[test]
         fn decode_never_panics_on_mutated_packets(
-            which in 0usize..5,
+            which in 0usize..8,
             edits in proptest::collection::vec((0usize..200, proptest::num::u8::ANY), 1..6),
             fix in proptest::bool::ANY,
         ) {

@@ -9,13 +9,14 @@
 
 use std::collections::{BTreeMap, HashMap};
 use std::net::{Ipv4Addr, SocketAddr, SocketAddrV4};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use glam::DVec3;
 
 use crate::protocol::{
-    self, DecodeError, EyeFrame, FLAG_STREAM_RESET, FrameRequest, LampCommand, Message,
-    MessageKind, OWN_VEHICLE, Packet, VehiclePose,
+    self, DecodeError, DetectedPoint, EyeFrame, FLAG_STREAM_RESET, FrameRequest, LampCommand,
+    Message, MessageKind, OWN_VEHICLE, Packet, PixelChunk, VehiclePose,
 };
 
 /// Receiver settings.
@@ -34,6 +35,13 @@ pub struct ReceiverConfig {
     /// Most sequence streams kept; past it the half heard from longest ago are forgotten (their
     /// next packet starts them afresh).
     pub max_streams: usize,
+    /// A pixel frame not whole this long after its first chunk is abandoned.
+    pub pixel_frame_timeout: Duration,
+    /// Most pixel frames being reassembled at once (all lamps); a further one abandons the one
+    /// started longest ago.
+    pub max_partial_frames: usize,
+    /// Most bytes of pixel frames being reassembled, all together (same rule).
+    pub max_partial_bytes: usize,
 }
 
 impl Default for ReceiverConfig {
@@ -44,6 +52,9 @@ impl Default for ReceiverConfig {
             max_extrapolation: Duration::from_millis(250),
             max_other_vehicles: 256,
             max_streams: 4096,
+            pixel_frame_timeout: Duration::from_secs(1),
+            max_partial_frames: 4,
+            max_partial_bytes: 64 << 20,
         }
     }
 }
@@ -147,6 +158,11 @@ pub struct Counters {
     /// Applied packets per message kind.
     pub applied_by_kind: BTreeMap<MessageKind, u64>,
     pub dropped: BTreeMap<DropReason, u64>,
+    /// Pixel frames whose every chunk arrived (each applied as one image).
+    pub pixel_frames_completed: u64,
+    /// Pixel frames given up unfinished: replaced by a newer frame of their lamp, timed out, or
+    /// pushed out by the reassembly bounds (their chunks were counted as applied).
+    pub pixel_frames_abandoned: u64,
 }
 
 impl Counters {
@@ -269,6 +285,41 @@ impl Pose {
     }
 }
 
+/// An adaptive lamp's command as received (version 2).
+#[derive(Clone, Debug, PartialEq)]
+pub enum AdaptiveCommand {
+    /// One level per segment, in [0, 1].
+    Levels(Arc<[f32]>),
+    /// A whole pixel frame: `width` × `height` bytes, row 0 at the top, transmission = value / 255.
+    Pixels {
+        frame_id: u32,
+        width: u16,
+        height: u16,
+        transmission: Arc<[u8]>,
+    },
+}
+
+/// The last adaptive command of a lamp.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AdaptiveStatus {
+    pub command: AdaptiveCommand,
+    /// Grows with every adaptive command the receiver applies (any lamp): a consumer that saw
+    /// this generation has seen this command.
+    pub generation: u64,
+}
+
+/// The latest detection list (version 2), for the own vehicle's glare-free high beam.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DetectionList {
+    /// World, or the own vehicle's frame.
+    pub frame: EyeFrame,
+    /// When the points were seen: receipt less the message's `age_us`.
+    pub seen_at: Instant,
+    pub points: Vec<DetectedPoint>,
+    /// Grows with every list received.
+    pub generation: u64,
+}
+
 /// State of one vehicle.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct VehicleState {
@@ -276,6 +327,8 @@ pub struct VehicleState {
     pub pose: Option<Pose>,
     /// Lamps by index (below [`protocol::MAX_LAMP_INDEX`]); a lamp never commanded is absent.
     pub lamps: BTreeMap<u16, LampStatus>,
+    /// Adaptive commands by lamp index; a lamp never commanded so is absent.
+    pub adaptive: BTreeMap<u16, AdaptiveStatus>,
     /// When the last pose packet was received (for extrapolation).
     pub pose_received_at: Option<Instant>,
 }
@@ -300,6 +353,8 @@ pub struct SimState {
     pub own: VehicleState,
     pub others: BTreeMap<u32, VehicleState>,
     pub eye: Option<Eye>,
+    /// The latest detection list, None until one arrives.
+    pub detections: Option<DetectionList>,
 }
 
 /// What an accepted packet asks of the caller.
@@ -337,6 +392,23 @@ type StreamKey = (SocketAddr, MessageKind, u32);
 /// The sender of datagrams given to [`Receiver::handle`] (no address): one sender.
 pub const UNKNOWN_SENDER: SocketAddr = SocketAddr::V4(SocketAddrV4::new(Ipv4Addr::UNSPECIFIED, 0));
 
+/// A pixel frame being reassembled.
+#[derive(Debug)]
+struct PartialFrame {
+    frame_id: u32,
+    width: u16,
+    height: u16,
+    chunk_px: u32,
+    /// Bit i of word i / 64: chunk i arrived.
+    have: Vec<u64>,
+    missing: u32,
+    data: Vec<u8>,
+    started_at: Instant,
+}
+
+/// (vehicle id, lamp index).
+type LampKey = (u32, u16);
+
 /// The receiver state machine (no I/O; see [`crate::server`] for the UDP side).
 #[derive(Debug)]
 pub struct Receiver {
@@ -347,6 +419,11 @@ pub struct Receiver {
     last_good_at: Option<Instant>,
     stale: bool,
     recovered_pending: bool,
+    /// Pixel frames being reassembled (at most `max_partial_frames`).
+    partials: HashMap<LampKey, PartialFrame>,
+    /// The newest frame id started per lamp (bounded by the vehicle and lamp-index caps).
+    newest_frame: HashMap<LampKey, u32>,
+    generation: u64,
 }
 
 impl Receiver {
@@ -359,7 +436,121 @@ impl Receiver {
             last_good_at: None,
             stale: false,
             recovered_pending: false,
+            partials: HashMap::new(),
+            newest_frame: HashMap::new(),
+            generation: 0,
         }
+    }
+
+    /// Bytes held by pixel frames being reassembled.
+    pub fn partial_frame_bytes(&self) -> usize {
+        self.partials.values().map(|p| p.data.len()).sum()
+    }
+
+    /// Pixel frames being reassembled.
+    pub fn partial_frames(&self) -> usize {
+        self.partials.len()
+    }
+
+    /// Abandons the pixel frames started more than the timeout before `now`.
+    fn expire_partials(&mut self, now: Instant) {
+        let timeout = self.config.pixel_frame_timeout;
+        let before = self.partials.len();
+        self.partials
+            .retain(|_, p| now.saturating_duration_since(p.started_at) < timeout);
+        self.counters.pixel_frames_abandoned += (before - self.partials.len()) as u64;
+    }
+
+    /// Takes one pixel chunk into its frame (module docs of [`protocol::PixelChunk`]): an older
+    /// frame id than the lamp's newest is `out_of_order`, a chunk already taken (or one of a
+    /// frame already finished) is `duplicate`, a chunk whose sizes differ from its frame's first
+    /// is `invalid_value`. Returns the whole frame when this chunk completed it.
+    fn take_chunk(
+        &mut self,
+        c: &PixelChunk,
+        now: Instant,
+    ) -> Result<Option<AdaptiveCommand>, DropReason> {
+        self.expire_partials(now);
+        let key = (c.vehicle, c.lamp);
+        if let Some(&newest) = self.newest_frame.get(&key) {
+            let d = c.frame_id.wrapping_sub(newest) as i32;
+            if d < 0 {
+                return Err(DropReason::OutOfOrder);
+            }
+            if d == 0 && !self.partials.contains_key(&key) {
+                return Err(DropReason::Duplicate);
+            }
+        }
+        if self
+            .partials
+            .get(&key)
+            .is_some_and(|p| p.frame_id != c.frame_id)
+        {
+            self.partials.remove(&key);
+            self.counters.pixel_frames_abandoned += 1;
+        }
+        if !self.partials.contains_key(&key) {
+            let bytes = c.frame_px() as usize;
+            if bytes > self.config.max_partial_bytes {
+                return Err(DropReason::InvalidValue);
+            }
+            while !self.partials.is_empty()
+                && (self.partials.len() >= self.config.max_partial_frames.max(1)
+                    || self.partial_frame_bytes() + bytes > self.config.max_partial_bytes)
+            {
+                let oldest = self
+                    .partials
+                    .iter()
+                    .min_by_key(|(_, p)| p.started_at)
+                    .map(|(k, _)| *k);
+                if let Some(k) = oldest {
+                    self.partials.remove(&k);
+                    self.counters.pixel_frames_abandoned += 1;
+                }
+            }
+            self.newest_frame.insert(key, c.frame_id);
+            self.partials.insert(
+                key,
+                PartialFrame {
+                    frame_id: c.frame_id,
+                    width: c.width,
+                    height: c.height,
+                    chunk_px: c.chunk_px,
+                    have: vec![0; (c.chunk_count as usize).div_ceil(64)],
+                    missing: c.chunk_count as u32,
+                    data: vec![0; bytes],
+                    started_at: now,
+                },
+            );
+        }
+        let Some(p) = self.partials.get_mut(&key) else {
+            return Err(DropReason::InvalidValue);
+        };
+        if (p.width, p.height, p.chunk_px) != (c.width, c.height, c.chunk_px) {
+            return Err(DropReason::InvalidValue);
+        }
+        let i = c.chunk_index as usize;
+        let bit = 1u64 << (i % 64);
+        if p.have[i / 64] & bit != 0 {
+            return Err(DropReason::Duplicate);
+        }
+        p.have[i / 64] |= bit;
+        p.missing -= 1;
+        let start = i * p.chunk_px as usize;
+        p.data[start..start + c.data.len()].copy_from_slice(&c.data);
+        if p.missing > 0 {
+            return Ok(None);
+        }
+        let Some(done) = self.partials.remove(&key) else {
+            return Ok(None);
+        };
+        self.counters.pixel_frames_completed += 1;
+        Ok(Some(AdaptiveCommand::Pixels {
+            frame_id: done.frame_id,
+            width: done.width,
+            height: done.height,
+            transmission: Arc::from(done.data),
+        }))
     }
 
     pub fn config(&self) -> &ReceiverConfig {
@@ -440,6 +631,7 @@ impl Receiver {
 
     /// Staleness transition at `now`, if any (call once per frame).
     pub fn poll_staleness(&mut self, now: Instant) -> Option<Staleness> {
+        self.expire_partials(now);
         if self.recovered_pending {
             self.recovered_pending = false;
             return Some(Staleness::Recovered);
@@ -545,7 +737,11 @@ impl Receiver {
             return Err(DropReason::TooManyVehicles);
         }
         let key = (from, packet.message.kind(), vehicle);
-        self.check_sequence(key, &packet, now)?;
+        // Chunks are ordered by their frame id and chunk index instead (a frame's chunks may
+        // arrive in any order).
+        if !matches!(packet.message, Message::PixelChunk(_)) {
+            self.check_sequence(key, &packet, now)?;
+        }
         let kind = packet.message.kind();
         fn target(state: &mut SimState, vehicle: u32) -> &mut VehicleState {
             if vehicle == OWN_VEHICLE {
@@ -555,6 +751,42 @@ impl Receiver {
             }
         }
         match packet.message {
+            Message::SegmentLevels(l) => {
+                self.generation += 1;
+                let status = AdaptiveStatus {
+                    command: AdaptiveCommand::Levels(Arc::from(l.levels)),
+                    generation: self.generation,
+                };
+                target(&mut self.state, vehicle)
+                    .adaptive
+                    .insert(l.lamp, status);
+            }
+            Message::PixelChunk(c) => {
+                let whole = self.take_chunk(&c, now)?;
+                // Taken: its vehicle is tracked (so the vehicle cap bounds the frame ids kept).
+                target(&mut self.state, vehicle);
+                if let Some(command) = whole {
+                    self.generation += 1;
+                    let status = AdaptiveStatus {
+                        command,
+                        generation: self.generation,
+                    };
+                    target(&mut self.state, vehicle)
+                        .adaptive
+                        .insert(c.lamp, status);
+                }
+            }
+            Message::Detections(d) => {
+                self.generation += 1;
+                self.state.detections = Some(DetectionList {
+                    frame: d.frame,
+                    seen_at: now
+                        .checked_sub(Duration::from_micros(d.age_us as u64))
+                        .unwrap_or(now),
+                    points: d.points,
+                    generation: self.generation,
+                });
+            }
             Message::VehiclePose(p) => {
                 let v = target(&mut self.state, vehicle);
                 v.pose = Some(Pose::from(&p));
@@ -903,5 +1135,148 @@ mod tests {
             assert_eq!(res.is_ok(), id <= 2);
         }
         assert_eq!(r.counters().dropped(DropReason::TooManyVehicles), 1);
+    }
+
+    fn chunks(lamp: u16, frame_id: u32, w: u16, h: u16, value: u8, chunk_px: u32) -> Vec<Vec<u8>> {
+        let pixels: Vec<u8> = (0..w as usize * h as usize)
+            .map(|i| value.wrapping_add(i as u8))
+            .collect();
+        PixelChunk::split(0, lamp, frame_id, w, h, &pixels, chunk_px)
+            .unwrap()
+            .into_iter()
+            .map(|c| encode(&Header::default(), &Message::PixelChunk(c)).unwrap())
+            .collect()
+    }
+
+    fn pixels_of(r: &Receiver, lamp: u16) -> Option<(u32, Arc<[u8]>)> {
+        match &r.state().own.adaptive.get(&lamp)?.command {
+            AdaptiveCommand::Pixels {
+                frame_id,
+                transmission,
+                ..
+            } => Some((*frame_id, transmission.clone())),
+            AdaptiveCommand::Levels(_) => None,
+        }
+    }
+
+    /// A 1600 × 800 frame in 22 chunks, sent in reverse: applied once the last arrives, equal to
+    /// what was split; a repeated chunk is a duplicate, a chunk of an older frame out of order,
+    /// and a newer frame's chunk abandons the unfinished one.
+    #[test]
+    fn pixel_frames_are_reassembled_in_any_order() {
+        let t0 = Instant::now();
+        let mut r = Receiver::new(ReceiverConfig::default());
+        let frame = chunks(2, 5, 1600, 800, 7, 60_000);
+        assert_eq!(frame.len(), 22);
+        for (k, c) in frame.iter().rev().enumerate() {
+            assert_eq!(
+                r.handle(c, t0),
+                Ok(Accepted::State(MessageKind::PixelChunk))
+            );
+            assert_eq!(pixels_of(&r, 2).is_some(), k == 21, "after {k} chunks");
+        }
+        let (id, px) = pixels_of(&r, 2).unwrap();
+        assert_eq!(id, 5);
+        assert_eq!(px.len(), 1_280_000);
+        assert!(
+            px.iter()
+                .enumerate()
+                .all(|(i, &v)| v == 7u8.wrapping_add(i as u8))
+        );
+        assert_eq!(r.partial_frames(), 0);
+        assert_eq!(r.counters().pixel_frames_completed, 1);
+        // The finished frame's chunks again, then an older frame.
+        assert_eq!(r.handle(&frame[3], t0), Err(DropReason::Duplicate));
+        assert_eq!(
+            r.handle(&chunks(2, 4, 1600, 800, 0, 60_000)[0], t0),
+            Err(DropReason::OutOfOrder)
+        );
+        // Half of frame 6, a chunk twice, then frame 7 whole: 6 is abandoned, 7 applied.
+        let six = chunks(2, 6, 1600, 800, 1, 60_000);
+        for c in &six[..11] {
+            assert!(r.handle(c, t0).is_ok());
+        }
+        assert_eq!(r.handle(&six[4], t0), Err(DropReason::Duplicate));
+        assert_eq!(pixels_of(&r, 2).unwrap().0, 5);
+        for c in &chunks(2, 7, 1600, 800, 2, 60_000) {
+            assert!(r.handle(c, t0).is_ok());
+        }
+        assert_eq!(pixels_of(&r, 2).unwrap().0, 7);
+        assert_eq!(r.counters().pixel_frames_abandoned, 1);
+        assert_eq!(r.handle(&six[12], t0), Err(DropReason::OutOfOrder));
+        assert!(r.counters().balanced());
+        // A chunk of the same frame id with other sizes than its first.
+        let a = chunks(3, 1, 16, 16, 0, 100);
+        assert!(r.handle(&a[0], t0).is_ok());
+        let b = chunks(3, 1, 16, 8, 0, 100);
+        assert_eq!(r.handle(&b[1], t0), Err(DropReason::InvalidValue));
+    }
+
+    /// Unfinished frames are bounded in number and bytes and time out.
+    #[test]
+    fn pixel_reassembly_is_bounded() {
+        let t0 = Instant::now();
+        let config = ReceiverConfig {
+            max_partial_frames: 3,
+            max_partial_bytes: 3 * 64 * 64,
+            ..ReceiverConfig::default()
+        };
+        let mut r = Receiver::new(config);
+        // One chunk each of 10 lamps' frames: at most 3 held, the others abandoned.
+        for lamp in 0..10 {
+            assert!(r.handle(&chunks(lamp, 1, 64, 64, 0, 1000)[0], t0).is_ok());
+            assert!(r.partial_frames() <= 3);
+            assert!(r.partial_frame_bytes() <= 3 * 64 * 64);
+        }
+        assert_eq!(r.counters().pixel_frames_abandoned, 7);
+        // A frame larger than all the bytes allowed is refused before anything is held.
+        assert_eq!(
+            r.handle(&chunks(20, 1, 128, 128, 0, 1000)[0], t0),
+            Err(DropReason::InvalidValue)
+        );
+        // The timeout: one second after their first chunk they are gone.
+        r.poll_staleness(t0 + Duration::from_millis(999));
+        assert_eq!(r.partial_frames(), 3);
+        r.poll_staleness(t0 + Duration::from_secs(1));
+        assert_eq!(r.partial_frames(), 0);
+        assert_eq!(r.counters().pixel_frames_abandoned, 10);
+        assert!(r.counters().balanced());
+    }
+
+    #[test]
+    fn segment_levels_and_detections_reach_the_state() {
+        let t0 = Instant::now() + Duration::from_secs(1);
+        let mut r = Receiver::new(ReceiverConfig::default());
+        let levels = Message::SegmentLevels(protocol::SegmentLevels {
+            vehicle: 0,
+            lamp: 2,
+            levels: vec![1.0, 0.0, 0.5],
+        });
+        assert!(
+            r.handle(&encode(&Header::default(), &levels).unwrap(), t0)
+                .is_ok()
+        );
+        let s = &r.state().own.adaptive[&2];
+        assert_eq!(
+            s.command,
+            AdaptiveCommand::Levels(Arc::from(&[1.0, 0.0, 0.5][..]))
+        );
+        let g = s.generation;
+        let det = Message::Detections(protocol::Detections {
+            frame: EyeFrame::Vehicle,
+            age_us: 100_000,
+            points: vec![DetectedPoint {
+                id: 4,
+                position_m: [50.0, 1.75, 1.2],
+            }],
+        });
+        let line = encode_json(&Header::default(), &det);
+        assert!(r.handle(line.as_bytes(), t0).is_ok());
+        let d = r.state().detections.as_ref().unwrap();
+        assert_eq!(d.points[0].id, 4);
+        assert_eq!(t0 - d.seen_at, Duration::from_millis(100));
+        assert!(d.generation > g);
+        assert_eq!(r.counters().applied_by_kind[&MessageKind::Detections], 1);
+        assert_eq!(r.counters().applied_by_kind[&MessageKind::SegmentLevels], 1);
     }
 }

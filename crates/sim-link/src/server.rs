@@ -42,9 +42,26 @@ pub struct FrameOutput {
 
 pub type SinkError = Box<dyn std::error::Error + Send + Sync>;
 
+/// What a sink did with the adaptive-beam state it was given (`serve --stats-json`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct SinkCounts {
+    /// Segment-level and pixel-frame commands applied to a lamp.
+    pub adaptive_applied: u64,
+    /// Such commands that did not fit their lamp (not an adaptive lamp of that kind, another
+    /// segment count or pixel size) and changed nothing.
+    pub adaptive_refused: u64,
+    /// Updates of the glare-free high-beam law (`serve --adb`).
+    pub law_updates: u64,
+}
+
 /// A renderer as the serve loop sees it: apply the state, render, return a checksum.
 pub trait FrameSink {
     fn render(&mut self, input: &FrameInput<'_>) -> Result<FrameOutput, SinkError>;
+
+    /// What the sink did with the adaptive-beam state so far (none by default).
+    fn counts(&self) -> SinkCounts {
+        SinkCounts::default()
+    }
 }
 
 /// Server settings.

@@ -233,3 +233,70 @@ c.send_request(123457)
         );
     }
 }
+
+/// Version 2 across the language boundary: a pixel frame the Python client sends in chunks
+/// (binary, then JSON with base64 data), its segment levels and detections reach a Rust
+/// receiver, which reassembles the frame byte for byte.
+#[test]
+fn rust_reassembles_what_python_sends_in_version_2() {
+    use sim_link::receiver::{AdaptiveCommand, Receiver, ReceiverConfig};
+    let Some(mut py) = python() else { return };
+    let socket = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
+    socket
+        .set_read_timeout(Some(std::time::Duration::from_secs(10)))
+        .unwrap();
+    let port = socket.local_addr().unwrap().port();
+    let script = format!(
+        r#"
+import nightdrive_sim as nd
+px = nd.transmission_bytes([(i % 7) / 6.0 for i in range(64 * 32)])
+for json_lines in (False, True):
+    c = nd.Client(("127.0.0.1", {port}), json_lines=json_lines)
+    c.send_pixel_frame(4, 64, 32, px, chunk_px=500, frame_id=11 + json_lines)
+    c.send_segment_levels(2, [1.0, 0.0, 0.5])
+    c.send_detections([(7, 50.0, 1.75, 1.2), (7, 48.1, 2.1, 0.65)], frame=nd.FRAME_VEHICLE, age_us=20000)
+"#
+    );
+    let out = py.args(["-c", &script]).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let want: Vec<u8> = (0..64 * 32)
+        .map(|i| ((i % 7) as f64 / 6.0 * 255.0 + 0.5) as u8)
+        .collect();
+    let mut buf = vec![0u8; 65536];
+    for (round, json) in [(0u32, false), (1, true)] {
+        let mut r = Receiver::new(ReceiverConfig::default());
+        let now = std::time::Instant::now();
+        // 5 chunks, the levels, the detections.
+        for _ in 0..7 {
+            let (n, from) = socket.recv_from(&mut buf).expect("a datagram from Python");
+            assert_eq!(buf[0] == b'{', json);
+            r.handle_from(&buf[..n], from, now).unwrap_or_else(|e| {
+                panic!("{e:?}: {}", String::from_utf8_lossy(&buf[..n.min(200)]))
+            });
+        }
+        let s = r.state();
+        let AdaptiveCommand::Pixels {
+            frame_id,
+            width,
+            height,
+            transmission,
+        } = &s.own.adaptive[&4].command
+        else {
+            panic!("no pixel frame")
+        };
+        assert_eq!((*frame_id, *width, *height), (11 + round, 64, 32));
+        assert_eq!(&transmission[..], &want[..]);
+        assert_eq!(
+            s.own.adaptive[&2].command,
+            AdaptiveCommand::Levels(std::sync::Arc::from(&[1.0, 0.0, 0.5][..]))
+        );
+        let d = s.detections.as_ref().unwrap();
+        assert_eq!((d.frame, d.points.len()), (EyeFrame::Vehicle, 2));
+        assert_eq!(d.points[1].position_m, [48.1, 2.1, 0.65]);
+        assert_eq!(r.counters().pixel_frames_completed, 1);
+    }
+}
