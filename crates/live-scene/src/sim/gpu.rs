@@ -243,4 +243,8 @@ impl FrameSink for GpuSink {
         let checksum = self.render_views(input)?;
         Ok(FrameOutput { checksum })
     }
+
+    fn counts(&self) -> sim_link::server::SinkCounts {
+        self.rig.counts()
+    }
 }

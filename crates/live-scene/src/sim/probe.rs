@@ -67,4 +67,8 @@ impl FrameSink for ProbeSink {
             checksum: sim_link::probe::checksum(&vec![e]),
         })
     }
+
+    fn counts(&self) -> sim_link::server::SinkCounts {
+        self.rig.counts()
+    }
 }

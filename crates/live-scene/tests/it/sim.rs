@@ -3,7 +3,9 @@
 use glam::DVec3;
 use live_scene::sim::{GpuSink, ProbeSink, SimRig, SinkOptions, scene_pose, wall_mapping};
 use sim_link::cave::Cave;
-use sim_link::receiver::{Pose, SimState, VehicleState};
+use std::sync::Arc;
+
+use sim_link::receiver::{AdaptiveCommand, AdaptiveStatus, Pose, SimState, VehicleState};
 use sim_link::server::{FrameInput, FrameSink};
 
 use crate::example;
@@ -350,4 +352,221 @@ fn wall_display_mapping_is_the_calibration() {
             );
         }
     }
+}
+
+fn adb_rig() -> SimRig {
+    SimRig::new(
+        scene::load(&example("scenes/adb-oncoming.toml")).unwrap(),
+        None,
+    )
+    .unwrap()
+}
+
+/// The own vehicle's lamps of adb-oncoming.toml: 0, 1 the low beams, 2, 3 the matrix pair.
+fn matrix_lamps(rig: &SimRig) -> Vec<usize> {
+    let s = rig.live().scene();
+    let own = &s.vehicles[rig.own()];
+    let m: Vec<usize> = own
+        .lamps
+        .iter()
+        .copied()
+        .filter(|&l| s.lamps[l].adaptive().is_some())
+        .collect();
+    assert_eq!(m, own.lamps[2..4].to_vec());
+    m
+}
+
+fn status(command: AdaptiveCommand, generation: u64) -> AdaptiveStatus {
+    AdaptiveStatus {
+        command,
+        generation,
+    }
+}
+
+/// Segment levels reach the scene lamp once per command (by generation); a command that does not
+/// fit its lamp (another count, a pixel frame for a matrix lamp, a plain lamp) changes nothing
+/// and is counted as refused; the probe illuminance of a matrix lamp set to 0 is 0.
+#[test]
+fn rig_applies_segment_levels_once_and_refuses_what_does_not_fit() {
+    let mut sink = ProbeSink::new(adb_rig());
+    let m = matrix_lamps(sink.rig());
+    let n_probes = sink.probe_count();
+    let before = sink.illuminance();
+    let lit: f64 = (0..n_probes).map(|k| before[m[0] * n_probes + k]).sum();
+    assert!(lit > 0.0, "the matrix lamp lights the probes");
+    let mut state = SimState::default();
+    state.own.adaptive.insert(
+        2,
+        status(AdaptiveCommand::Levels(Arc::from(vec![0.0f32; 84])), 1),
+    );
+    sink.rig_mut().apply(&state);
+    sink.rig_mut().apply(&state);
+    let after = sink.illuminance();
+    for k in 0..n_probes {
+        assert_eq!(after[m[0] * n_probes + k], 0.0, "probe {k}");
+        assert_eq!(after[m[1] * n_probes + k], before[m[1] * n_probes + k]);
+    }
+    let c = sink.rig().counts();
+    assert_eq!((c.adaptive_applied, c.adaptive_refused), (1, 0));
+    let pixels = AdaptiveCommand::Pixels {
+        frame_id: 0,
+        width: 84,
+        height: 1,
+        transmission: Arc::from(vec![0u8; 84]),
+    };
+    state.own.adaptive.insert(
+        2,
+        status(AdaptiveCommand::Levels(Arc::from(vec![1.0f32; 83])), 2),
+    );
+    state.own.adaptive.insert(3, status(pixels, 3));
+    state.own.adaptive.insert(
+        0,
+        status(AdaptiveCommand::Levels(Arc::from(vec![1.0f32])), 4),
+    );
+    sink.rig_mut().apply(&state);
+    let c = sink.rig().counts();
+    assert_eq!((c.adaptive_applied, c.adaptive_refused), (1, 3));
+    assert_eq!(sink.illuminance(), after, "refused commands change nothing");
+}
+
+/// A pixel frame (one byte a pixel) becomes the lamp's transmission value / 255, checked on a
+/// scene with the bundled 1600 × 800 DMD module as a luminaire.
+#[test]
+fn rig_applies_a_pixel_frame_as_transmission() {
+    let dir = tempfile::tempdir().unwrap();
+    let lamp = example("lamps/pixel-dmd.toml");
+    let path = dir.path().join("pixel.toml");
+    std::fs::write(
+        &path,
+        format!(
+            "[scene]\nname = \"pixel\"\n[[vehicle]]\nname = \"ego\"\n[[vehicle.lamp]]\nname = \"dmd\"\nfile = {:?}\nposition_m = [0.7, 0.0, 0.7]\n",
+            lamp.display().to_string()
+        ),
+    )
+    .unwrap();
+    let mut rig = SimRig::new(scene::load(&path).unwrap(), None).unwrap();
+    let mut bytes = vec![255u8; 1600 * 800];
+    // Column 800 (H 0 … 0.00875°), row 399 (V 0.00875 … 0): the pixel just up-right of H-V.
+    bytes[399 * 1600 + 800] = 51;
+    let mut state = SimState::default();
+    state.own.adaptive.insert(
+        0,
+        status(
+            AdaptiveCommand::Pixels {
+                frame_id: 1,
+                width: 1600,
+                height: 800,
+                transmission: Arc::from(bytes),
+            },
+            1,
+        ),
+    );
+    rig.apply(&state);
+    assert_eq!(rig.counts().adaptive_applied, 1);
+    let l = &rig.live().scene().lamps[0];
+    let Some(photometry::adaptive::AdaptiveState::Pixels(px)) =
+        l.adaptive().map(|a| a.state.clone())
+    else {
+        panic!("a pixel state")
+    };
+    assert_eq!(px[399 * 1600 + 800], 0.2);
+    assert_eq!(px[0], 1.0);
+    // A frame of another size: refused.
+    state.own.adaptive.insert(
+        0,
+        status(
+            AdaptiveCommand::Pixels {
+                frame_id: 2,
+                width: 800,
+                height: 1600,
+                transmission: Arc::from(vec![0u8; 1600 * 800]),
+            },
+            2,
+        ),
+    );
+    rig.apply(&state);
+    assert_eq!(rig.counts().adaptive_refused, 1);
+}
+
+/// Intensity of the own vehicle's matrix lamps toward a world point, cd.
+fn matrix_cd_toward(rig: &SimRig, p_world: DVec3) -> f64 {
+    let s = rig.live().scene();
+    matrix_lamps(rig)
+        .iter()
+        .map(|&l| {
+            let lamp = &s.lamps[l];
+            lamp.intensity_cd(p_world - lamp.world_position_m())
+        })
+        .sum()
+}
+
+/// `--adb` on the scene's traffic: the oncoming driver's eye (100 m ahead, one lane left) goes
+/// dark in the matrix lamps while a point as far to the right stays lit; once a detection list
+/// arrives it replaces the traffic: the detected point is dimmed and the eye is lit again after
+/// the law's hold and rise times. Below the speed gate every matrix lamp is off.
+#[test]
+fn the_law_dims_the_oncoming_drivers_eye_or_the_detected_points() {
+    let mut rig = adb_rig();
+    let s = rig.live().scene();
+    let own = rig.own();
+    let oncoming = (0..s.vehicles.len()).find(|&v| v != own).unwrap();
+    let eye = s.vehicles[oncoming]
+        .world_from_vehicle
+        .transform_point3(s.vehicles[oncoming].eye_m);
+    let ego = s.vehicles[own].world_from_vehicle;
+    let ego_from_world = ego.inverse();
+    let eye_ego = ego_from_world.transform_point3(eye);
+    // The mirror image of the eye about the ego's axis: as far right.
+    let right = ego.transform_point3(DVec3::new(eye_ego.x, -eye_ego.y, eye_ego.z));
+    let (eye_cd0, right_cd0) = (matrix_cd_toward(&rig, eye), matrix_cd_toward(&rig, right));
+    assert!(
+        eye_cd0 > 1000.0 && right_cd0 > 1000.0,
+        "{eye_cd0} {right_cd0}"
+    );
+
+    let t0 = std::time::Instant::now();
+    let n = rig
+        .enable_adb(live_scene::sim::adb::LawConfig::default(), 80.0, t0)
+        .unwrap();
+    assert_eq!(n, 2);
+    let mut state = SimState::default();
+    rig.apply_at(&state, t0);
+    let (eye_cd, right_cd) = (matrix_cd_toward(&rig, eye), matrix_cd_toward(&rig, right));
+    assert_eq!(eye_cd, 0.0, "the eye is in a dimmed segment of both lamps");
+    assert!(
+        (right_cd - right_cd0).abs() <= 1e-9 * right_cd0,
+        "{right_cd} vs {right_cd0}"
+    );
+    let regions = &rig.adb().unwrap().regions()[0];
+    assert_eq!(regions.len(), 1);
+    assert_eq!(rig.counts().law_updates, 1);
+
+    // A detection list (world frame) at the right-hand point: from now on traffic is ignored.
+    state.detections = Some(sim_link::receiver::DetectionList {
+        frame: sim_link::protocol::EyeFrame::World,
+        seen_at: t0,
+        points: vec![sim_link::protocol::DetectedPoint {
+            id: 9,
+            position_m: right.to_array(),
+        }],
+        generation: 1,
+    });
+    let t1 = t0 + std::time::Duration::from_millis(100);
+    rig.apply_at(&state, t1);
+    assert_eq!(matrix_cd_toward(&rig, right), 0.0);
+    // The traffic track is held 0.3 s, then the level rises in 0.2 s.
+    rig.apply_at(&state, t0 + std::time::Duration::from_secs(1));
+    rig.apply_at(&state, t0 + std::time::Duration::from_secs(2));
+    assert!((matrix_cd_toward(&rig, eye) - eye_cd0).abs() <= 1e-9 * eye_cd0);
+    // Below the gate (a pose at 20 km/h): lower beams only.
+    state.own.pose = Some(Pose {
+        speed_mps: 20.0 / 3.6,
+        ..rig.own_scene_pose()
+    });
+    rig.apply_at(&state, t0 + std::time::Duration::from_secs(3));
+    assert_eq!(matrix_cd_toward(&rig, eye), 0.0);
+    assert_eq!(
+        matrix_cd_toward(&rig, right + DVec3::new(0.0, 0.0, 0.0)),
+        0.0
+    );
 }

@@ -123,6 +123,21 @@ pub struct Args {
     /// Print only warnings and the summary
     #[arg(long)]
     pub quiet: bool,
+    /// Run the glare-free high beam (docs/adb.md, default law settings) every frame on the own
+    /// vehicle's adaptive lamps: on the simulator's detection list once one arrived, else on the
+    /// scene's other vehicles (their eyes, lamps and rear lamps) as posed
+    #[arg(long)]
+    pub adb: bool,
+    /// With --adb: the own vehicle's speed for the law's speed gate until a pose packet gives
+    /// one, km/h (0 … 300; the gate lets the adaptive beam on from 32 km/h)
+    #[arg(
+        long,
+        value_name = "KMH",
+        default_value_t = 80.0,
+        allow_negative_numbers = true,
+        requires = "adb"
+    )]
+    pub adb_speed_kmh: f64,
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
@@ -218,7 +233,31 @@ pub fn run_with_stop(args: Args, stop: Option<Arc<AtomicBool>>) -> anyhow::Resul
                 .map(|n| ((n as f64 * args.wall_scale).round() as u32).max(1));
         }
     }
-    let rig = SimRig::new(scene, args.vehicle.as_deref())?;
+    let mut rig = SimRig::new(scene, args.vehicle.as_deref())?;
+    if args.adb {
+        if !(args.adb_speed_kmh.is_finite() && (0.0..=300.0).contains(&args.adb_speed_kmh)) {
+            bail!(
+                "--adb-speed-kmh {}: expected a speed from 0 to 300 km/h",
+                args.adb_speed_kmh
+            );
+        }
+        let n = rig
+            .enable_adb(
+                live_scene::sim::adb::LawConfig::default(),
+                args.adb_speed_kmh,
+                std::time::Instant::now(),
+            )
+            .map_err(|e| anyhow::anyhow!("--adb: {e}"))?;
+        let own = &rig.live().scene().vehicles[rig.own()].name;
+        if n == 0 {
+            bail!(
+                "--adb: vehicle `{own}` has no adaptive (matrix or pixel) lamp for the law to drive"
+            );
+        }
+        if !args.quiet {
+            eprintln!("adb: the glare-free high beam drives {n} lamps of `{own}`");
+        }
+    }
     let own_pose = rig.own_scene_pose();
     // The window's sink needs the window's device: it is made once the window is open.
     let (mut sink, window_rig): (Option<Box<dyn FrameSink>>, _) = if args.window {
@@ -300,7 +339,7 @@ pub fn run_with_stop(args: Args, stop: Option<Arc<AtomicBool>>) -> anyhow::Resul
         }
     }
 
-    let summary = summary_json(&server);
+    let summary = summary_json(&server, sink.as_ref().map(|s| s.counts()));
     eprintln!("{}", summary_text(&server, args.window));
     if let Some(path) = &args.stats_json {
         let text = serde_json::to_string_pretty(&summary)? + "\n";
@@ -388,22 +427,32 @@ fn summary_text(server: &Server, window: bool) -> String {
     )
 }
 
-fn summary_json(server: &Server) -> serde_json::Value {
+/// The closing counters; `sink` is what the headless sink applied of adaptive commands and the
+/// law (absent in window mode, whose sink lives in the viewer).
+fn summary_json(server: &Server, sink: Option<server::SinkCounts>) -> serde_json::Value {
     let c = server.counters();
     let q = |s: &server::LatencyStats, p| s.quantile_us(p);
-    serde_json::json!({
+    let mut out = serde_json::json!({
         "received": c.received,
         "applied": c.applied,
         "applied_by_kind": c.applied_by_kind.iter().map(|(k, n)| (k.name().to_string(), serde_json::json!(n))).collect::<serde_json::Map<_, _>>(),
         "dropped": c.dropped.iter().map(|(r, n)| (r.name().to_string(), serde_json::json!(n))).collect::<serde_json::Map<_, _>>(),
         "dropped_by_class": c.dropped_by_class(),
+        "pixel_frames_completed": c.pixel_frames_completed,
+        "pixel_frames_abandoned": c.pixel_frames_abandoned,
         "frames": server.frames_rendered(),
         "sink_errors": server.sink_errors(),
         "latency_us": {
             "state_packet_to_frame": {"n": server.state_latency().count(), "median": q(server.state_latency(), 0.5), "p99": q(server.state_latency(), 0.99)},
             "frame_request_to_frame": {"n": server.request_latency().count(), "median": q(server.request_latency(), 0.5), "p99": q(server.request_latency(), 0.99)},
         },
-    })
+    });
+    if let (Some(k), Some(map)) = (sink, out.as_object_mut()) {
+        map.insert("adaptive_applied".into(), k.adaptive_applied.into());
+        map.insert("adaptive_refused".into(), k.adaptive_refused.into());
+        map.insert("law_updates".into(), k.law_updates.into());
+    }
+    out
 }
 
 /// The frame sink `--renderer` asks for: the GPU views, or the probe-point stand-in (also when
@@ -472,6 +521,8 @@ mod tests {
             duration_s: Some(60.0),
             stats_json: None,
             quiet: true,
+            adb: false,
+            adb_speed_kmh: 80.0,
         }
     }
 
@@ -566,6 +617,86 @@ mod tests {
                 .unwrap();
         assert_eq!(stats["applied_by_kind"]["vehicle_pose"], 1);
         assert_eq!(stats["applied_by_kind"]["lamp_state"], 1);
+    }
+
+    /// Version 2 through serve: segment levels, a pixel frame and a detection list sent as JSON
+    /// lines are applied (the levels to a matrix lamp; the pixel frame, meant for a low beam, is
+    /// refused), and with --adb the law runs every frame; --stats-json counts them all.
+    #[test]
+    fn serve_applies_version_2_and_runs_the_law() {
+        let dir = tempfile::tempdir().unwrap();
+        let script = dir.path().join("adb.jsonl");
+        let levels = vec!["0.0"; 84].join(",");
+        std::fs::write(
+            &script,
+            format!(
+                "{{\"v\":1,\"seq\":0,\"reset\":true,\"type\":\"vehicle_pose\",\"vehicle\":0,\"position_m\":[20.0,-1.75,0.0],\"yaw_deg\":0.0,\"pitch_deg\":0.0,\"roll_deg\":0.0,\"speed_mps\":25.0,\"steering_deg\":0.0}}\n\
+                 {{\"v\":2,\"seq\":0,\"type\":\"segment_levels\",\"vehicle\":0,\"lamp\":3,\"levels\":[{levels}]}}\n\
+                 {{\"v\":2,\"seq\":0,\"type\":\"pixel_chunk\",\"vehicle\":0,\"lamp\":0,\"encoding\":0,\"frame_id\":3,\"width\":4,\"height\":2,\"chunk_px\":8,\"chunk_index\":0,\"chunk_count\":1,\"data\":\"/////wAA//8=\"}}\n\
+                 {{\"v\":2,\"seq\":0,\"type\":\"detections\",\"frame\":\"vehicle\",\"age_us\":0,\"points\":[{{\"id\":1,\"position_m\":[100.0,3.5,1.2]}}]}}\n"
+            ),
+        )
+        .unwrap();
+        let addr = free_addr();
+        let mut a = args(addr);
+        a.scene = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("../../examples/scenes/adb-oncoming.toml");
+        a.adb = true;
+        a.stats_json = Some(dir.path().join("stats.json"));
+        let stop = Arc::new(AtomicBool::new(false));
+        let s2 = stop.clone();
+        let server = std::thread::spawn(move || {
+            run_with_stop(a, Some(s2))
+                .map(|_| ())
+                .map_err(|e| e.to_string())
+        });
+        wait_until_serving(addr);
+        crate::cmd::drive_replay::run(crate::cmd::drive_replay::Args {
+            trajectory: script,
+            to: addr,
+            speed: 1.0,
+            lockstep: false,
+            lamps: 4,
+            json: false,
+            ack_timeout_ms: 1000,
+        })
+        .unwrap();
+        std::thread::sleep(Duration::from_millis(200));
+        let mut c = Client::connect(addr).unwrap();
+        assert!(c.request_frame(Duration::from_secs(5)).unwrap().is_some());
+        stop.store(true, Ordering::Relaxed);
+        server.join().unwrap().unwrap();
+        let stats: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.path().join("stats.json")).unwrap())
+                .unwrap();
+        for kind in ["segment_levels", "pixel_chunk", "detections"] {
+            assert_eq!(stats["applied_by_kind"][kind], 1, "{kind}: {stats}");
+        }
+        assert_eq!(stats["pixel_frames_completed"], 1, "{stats}");
+        assert_eq!(stats["pixel_frames_abandoned"], 0);
+        assert_eq!(stats["adaptive_applied"], 1, "{stats}");
+        assert_eq!(stats["adaptive_refused"], 1, "{stats}");
+        let frames = stats["frames"].as_u64().unwrap();
+        assert!(frames >= 2);
+        assert_eq!(
+            stats["law_updates"], frames,
+            "one law update a frame: {stats}"
+        );
+        assert_eq!(stats["dropped"], serde_json::json!({}), "{stats}");
+    }
+
+    /// --adb needs an adaptive lamp on the own vehicle, and a speed in range.
+    #[test]
+    fn serve_adb_is_refused_without_an_adaptive_lamp() {
+        let mut a = args(free_addr());
+        a.adb = true;
+        let e = run_with_stop(a, None).unwrap_err().to_string();
+        assert!(e.contains("--adb") && e.contains("ego"), "{e}");
+        let mut a = args(free_addr());
+        a.adb = true;
+        a.adb_speed_kmh = f64::NAN;
+        let e = run_with_stop(a, None).unwrap_err().to_string();
+        assert!(e.contains("--adb-speed-kmh"), "{e}");
     }
 
     fn free_addr() -> SocketAddr {
