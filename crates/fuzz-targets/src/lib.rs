@@ -18,6 +18,7 @@ pub mod ies;
 pub mod ldt;
 pub mod mutate;
 pub mod opendrive;
+pub mod osi;
 pub mod protocol_binary;
 pub mod protocol_json;
 pub mod recording;
@@ -32,6 +33,7 @@ pub use gltf::gltf;
 pub use ies::ies;
 pub use ldt::ldt;
 pub use opendrive::opendrive;
+pub use osi::osi;
 pub use protocol_binary::protocol_binary;
 pub use protocol_json::protocol_json;
 pub use recording::recording;
@@ -106,6 +108,12 @@ pub const TARGETS: &[Target] = &[
         parse: protocol_json::parse,
         seeds: seeds::protocol_json,
         ext: "json",
+    },
+    Target {
+        name: "osi",
+        parse: osi::parse,
+        seeds: osi::seeds,
+        ext: "pb",
     },
 ];
 

@@ -75,4 +75,5 @@ target_tests! {
     recording: 50000,
     protocol_binary: 50000,
     protocol_json: 40000,
+    osi: 20000,
 }
