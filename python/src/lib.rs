@@ -67,9 +67,11 @@ fn lux<'py>(
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let p = rows3(&points_m, "points")?;
     let n = rows3(&normals, "normals")?;
-    if p.len() != n.len() {
+    // One normal (a 1×3 array) serves every point.
+    let single = n.len() == 3;
+    if !single && p.len() != n.len() {
         return Err(NightdriveError::new_err(format!(
-            "points and normals: expected as many rows, found {} and {}",
+            "points and normals: expected as many rows (or one normal), found {} and {}",
             p.len() / 3,
             n.len() / 3
         )));
@@ -82,14 +84,14 @@ fn lux<'py>(
             .enumerate()
             .filter_map(|(k, out)| {
                 let base = k * CHUNK_ROWS;
-                let rows = 3 * base..3 * (base + out.len());
-                let (p, n) = (&p[rows.clone()], &n[rows]);
-                for (i, ((o, p), n)) in out
-                    .iter_mut()
-                    .zip(p.chunks_exact(3))
-                    .zip(n.chunks_exact(3))
-                    .enumerate()
-                {
+                let rows = &p[3 * base..3 * (base + out.len())];
+                for (i, (o, p)) in out.iter_mut().zip(rows.chunks_exact(3)).enumerate() {
+                    let r = base + i;
+                    let n = if single {
+                        &n[..3]
+                    } else {
+                        &n[3 * r..3 * r + 3]
+                    };
                     match meter.lux_at(DVec3::new(p[0], p[1], p[2]), DVec3::new(n[0], n[1], n[2])) {
                         Ok(e) => *o = e,
                         Err(msg) => return Some((base + i, msg)),

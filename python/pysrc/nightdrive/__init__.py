@@ -236,10 +236,7 @@ def lux(
     A zero normal or a point on the lamp raises :class:`NightdriveError` naming the row.
     """
     p = _rows3(points, "points")
-    n = np.asarray(normals, dtype=np.float64)
-    if n.shape == (3,):
-        n = np.broadcast_to(n, p.shape)
-    n = _rows3(n, "normals")
+    n = _rows3(normals, "normals")  # one normal of shape (3,) serves every point
     return _nightdrive.lux(lamp._raw, p, n, _vec3(position, "position"), _vec3(rotation, "rotation"))
 
 
