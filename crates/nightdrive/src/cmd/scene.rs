@@ -11,13 +11,16 @@
 //! luminaires), cutoff (null: none found, or a luminaire; else {v_deg, inclination_percent,
 //! sharpness_g, scan_h_deg}: the horizontal part of the installed cut-off in the vehicle frame),
 //! r48_initial_aim (dipped beams only, else null: {height_band, ranges_percent [[upper, lower]],
-//! limits_percent [[upper, lower]], inside, source})}], `views` [{name, kind, vehicle,
+//! limits_percent [[upper, lower]], inside, source}), lamp_kind (`plain`, `segmented` or
+//! `pixel`), segments (a segmented lamp's count, else null), pixels ([width, height] of a pixel
+//! lamp, else null)}], `views` [{name, kind, vehicle,
 //! projection, vfov_deg | ortho_height_m, image, eye_m}], `warnings` (also a dipped beam whose
 //! installed cut-off is outside UN R48's initial aim for its mounting height).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use photometry::adaptive::{AdaptiveModel, AdaptiveState, PixelBase, PixelFilter};
 use scene::transform::{euler_from_rotation, percent_from_angle};
 
 #[derive(clap::Args)]
@@ -57,6 +60,44 @@ fn round(v: f64, digits: i32) -> f64 {
 /// Degrees of an angle in radians, with −0 printed as 0.
 fn deg(rad: f64) -> f64 {
     rad.to_degrees() + 0.0
+}
+
+/// One line on an adaptive lamp's model and its current state.
+fn describe_adaptive(a: &scene::Adaptive) -> String {
+    match (a.sampler.model(), &a.state) {
+        (AdaptiveModel::Segmented(segments), AdaptiveState::Levels(levels)) => {
+            let full = levels.iter().filter(|l| **l == 1.0).count();
+            let off = levels.iter().filter(|l| **l == 0.0).count();
+            format!(
+                "segmented: {} segments ({full} at level 1, {off} off, {} between)",
+                segments.len(),
+                levels.len() - full - off
+            )
+        }
+        (AdaptiveModel::Pixel { base, grid }, AdaptiveState::Pixels(pixels)) => {
+            let w = &grid.window;
+            let clear = pixels.iter().filter(|p| **p == 1.0).count();
+            format!(
+                "pixel: {} × {} over H {}…{}°, V {}…{}°, {}, base {}; {clear} of {} pixels clear",
+                grid.width,
+                grid.height,
+                w.h_min_deg,
+                w.h_max_deg,
+                w.v_min_deg,
+                w.v_max_deg,
+                match grid.filter {
+                    PixelFilter::Nearest => "nearest",
+                    PixelFilter::Bilinear => "bilinear",
+                },
+                match base {
+                    PixelBase::UniformCd(cd) => format!("uniform {cd} cd"),
+                    PixelBase::Distribution(_) => "from a file".to_string(),
+                },
+                pixels.len()
+            )
+        }
+        (m, _) => format!("{}: state of the other kind", m.kind()),
+    }
 }
 
 fn check(file: PathBuf, json: bool) -> anyhow::Result<ExitCode> {
@@ -117,6 +158,15 @@ fn check(file: PathBuf, json: bool) -> anyhow::Result<ExitCode> {
                 "axis_elevation_deg": round(axis.z.clamp(-1.0, 1.0).asin().to_degrees(), 4),
                 "color": scene::lamp::describe_color(l.color()),
                 "rgb": l.rgb().map(|c| round(c, 4)),
+                "lamp_kind": l.adaptive().map_or("plain", |a| a.sampler.model().kind()),
+                "segments": l.adaptive().and_then(|a| match a.sampler.model() {
+                    AdaptiveModel::Segmented(s) => Some(s.len()),
+                    AdaptiveModel::Pixel { .. } => None,
+                }),
+                "pixels": l.adaptive().and_then(|a| match a.sampler.model() {
+                    AdaptiveModel::Pixel { grid, .. } => Some([grid.width, grid.height]),
+                    AdaptiveModel::Segmented(_) => None,
+                }),
             })
         })
         .collect();
@@ -326,6 +376,9 @@ fn check(file: PathBuf, json: bool) -> anyhow::Result<ExitCode> {
                 None => line += "; no cut-off",
             }
             println!("  {:26} {line}", "");
+        }
+        if let Some(a) = l.adaptive() {
+            println!("  {:26} {}", "", describe_adaptive(a));
         }
         if let Some(t) = &l.tilt {
             println!(

@@ -192,6 +192,11 @@ fn cases(traj: &str, to: &str) -> Vec<Vec<String>> {
             ],
         },
         Cases {
+            head: vec!["synth", "matrix", "-o", "OUT/m.toml"],
+            defaults: vec![],
+            hostile: vec![("--segments", i.clone()), ("--rows", i.clone())],
+        },
+        Cases {
             head: vec!["color"],
             defaults: vec![],
             hostile: vec![("--cct", f.clone()), ("--xy", lists(&["0.31", "0.33"]))],

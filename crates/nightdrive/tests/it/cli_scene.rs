@@ -214,3 +214,36 @@ fn cutoff_aim_errors_are_located() {
         }
     }
 }
+
+/// An adaptive lamp's summary names its model and state, in the text and in `--json`.
+#[test]
+fn check_describes_matrix_lamps() {
+    let (code, out, err) = nightdrive(&["scene", "check", "examples/scenes/adb-oncoming.toml"]);
+    assert_eq!(code, 0, "{err}");
+    let lines = out
+        .lines()
+        .filter(|l| l.contains("segmented: 84 segments (84 at level 1, 0 off, 0 between)"))
+        .count();
+    assert_eq!(lines, 2, "{out}");
+    let (code, out, err) = nightdrive(&[
+        "scene",
+        "check",
+        "examples/scenes/adb-oncoming.toml",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let lamps = v["lamps"].as_array().unwrap();
+    let matrix: Vec<_> = lamps
+        .iter()
+        .filter(|l| l["lamp_kind"] == "segmented")
+        .collect();
+    assert_eq!(matrix.len(), 2, "{out}");
+    assert!(
+        matrix
+            .iter()
+            .all(|l| l["segments"] == 84 && l["pixels"].is_null())
+    );
+    let plain = lamps.iter().filter(|l| l["lamp_kind"] == "plain").count();
+    assert_eq!(plain, 4, "{out}");
+}
