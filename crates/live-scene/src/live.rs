@@ -7,7 +7,7 @@ use photometry::IntensityDistribution;
 use photometry::adaptive::{AdaptiveError, AdaptiveState};
 use render_gpu::{
     Camera, FrameImages, GpuAdaptive, GpuContext, GpuMaterial, LampState, MaskShape, Readback,
-    RenderConfig, Renderer, SegmentLamp, Triangle,
+    RenderConfig, Renderer, Triangle,
 };
 use scene::{Euler, LampColor, LampId, Scene, VehicleId, VehiclePose};
 
@@ -215,13 +215,12 @@ impl LiveScene {
     pub fn upload(&self, renderer: &mut Renderer) -> Result<(), LiveError> {
         renderer.set_lamps(&self.lamp_states())?;
         for g in &self.gpu_lamps {
-            match (g.mask, g.segment, self.scene.lamps[g.lamp].adaptive()) {
-                (Some(k), None, Some(a)) => renderer.set_adaptive_state(k, &a.state)?,
-                // a segment's window: one cell at 1, its level is in the lamp's scale
-                (Some(k), Some(_), _) => {
-                    renderer.set_adaptive_state(k, &SegmentLamp::window_state())?
-                }
-                _ => {}
+            // a segment drawn as a lamp of its own has its level in its scale, and its window
+            // mask takes no command
+            if let (Some(k), None, Some(a)) =
+                (g.mask, g.segment, self.scene.lamps[g.lamp].adaptive())
+            {
+                renderer.set_adaptive_state(k, &a.state)?;
             }
         }
         renderer.set_vehicle_transforms(&self.vehicle_motions())?;

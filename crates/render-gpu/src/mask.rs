@@ -17,7 +17,8 @@
 //!   axis). The levels are rasterised into the cells (a few hundred values) when they change.
 //! - **Segments with files of their own** are not a product of one base and a mask: they render
 //!   as one renderer lamp per segment ([`GpuAdaptive::per_segment`]), each with the segment's
-//!   file as its profile, its window as a one-cell mask and `level · scale` as its scale, so a
+//!   file as its profile, its window as a window mask (no values, no texture layer) and
+//!   `level · scale` as its scale, so a
 //!   new set of levels is a write of the lamp records only, and a segment at level 0 is not
 //!   drawn (lamps that are off are not uploaded). Exact in every variant; the cost is one lamp
 //!   lookup per pixel per lit segment, and one profile per distinct segment file (in map2d a
@@ -43,7 +44,7 @@ use photometry::adaptive::{
 
 use crate::GpuError;
 use crate::bindings::{self, Binding};
-use crate::records::{MASK_BILINEAR, MASK_CELLS, MASK_NEAREST};
+use crate::records::{MASK_BILINEAR, MASK_CELLS, MASK_NEAREST, MASK_WINDOW};
 
 /// Edges of a window without bounds: past every H in (−180°, 180°] and V in [−90°, 90°].
 const OPEN_H_DEG: [f64; 2] = [-180.0, 181.0];
@@ -66,6 +67,9 @@ pub enum MaskShape {
         /// Per segment, the cells its window covers: columns `[c0, c1)`, rows `[r0, r1)`.
         segments: Vec<[usize; 4]>,
     },
+    /// 1 inside the window, 0 outside: a segment's window ([`GpuAdaptive::per_segment`]). It
+    /// has no values, takes no layer of the mask array and no command.
+    Window(HvWindow),
 }
 
 /// An adaptive lamp as the GPU renderer holds it: a profile and a mask over it.
@@ -149,21 +153,13 @@ impl GpuAdaptive {
 pub struct SegmentLamp {
     /// The segment's light at level 1 (its profile).
     pub distribution: Arc<IntensityDistribution>,
-    /// Its window as a one-cell mask, commanded by [`SegmentLamp::window_state`]; None: the
-    /// whole file.
+    /// Its window ([`MaskShape::Window`]); None: the whole file.
     pub window: Option<MaskShape>,
-}
-
-impl SegmentLamp {
-    /// The command of a window mask: its one cell at 1 (the level goes into the lamp's scale).
-    pub fn window_state() -> AdaptiveState {
-        AdaptiveState::Levels(vec![1.0])
-    }
 }
 
 impl GpuAdaptive {
     /// A segmented lamp whose segments do not share one file, as one renderer lamp per segment
-    /// (module doc): the segment's file as its profile, its window as a one-cell mask and its
+    /// (module doc): the segment's file as its profile, its window as a window mask and its
     /// level times the lamp's scale as its scale. None for a model that
     /// [`GpuAdaptive::from_model`] renders as one masked lamp.
     pub fn per_segment(model: &AdaptiveModel) -> Option<Vec<SegmentLamp>> {
@@ -178,11 +174,7 @@ impl GpuAdaptive {
                 .iter()
                 .map(|s| SegmentLamp {
                     distribution: s.distribution.clone(),
-                    window: s.window.map(|w| MaskShape::Cells {
-                        h_edges_deg: vec![w.h_min_deg, w.h_max_deg],
-                        v_edges_deg: vec![w.v_min_deg, w.v_max_deg],
-                        segments: vec![[0, 1, 0, 1]],
-                    }),
+                    window: s.window.map(MaskShape::Window),
                 })
                 .collect(),
         )
@@ -211,10 +203,11 @@ fn uniform_profile(window: &HvWindow, cd: f64) -> Result<IntensityDistribution, 
 }
 
 impl MaskShape {
-    /// Columns and rows of the mask's values.
+    /// Columns and rows of the mask's values (none for a window).
     pub fn size(&self) -> [u32; 2] {
         match self {
             MaskShape::Pixels(g) => [g.width, g.height],
+            MaskShape::Window(_) => [0, 0],
             MaskShape::Cells {
                 h_edges_deg,
                 v_edges_deg,
@@ -228,13 +221,10 @@ impl MaskShape {
 
     /// The window the mask covers (0 outside it), degrees: H min, H max, V min, V max.
     pub fn window_deg(&self) -> [f64; 4] {
+        let of = |w: &HvWindow| [w.h_min_deg, w.h_max_deg, w.v_min_deg, w.v_max_deg];
         match self {
-            MaskShape::Pixels(g) => [
-                g.window.h_min_deg,
-                g.window.h_max_deg,
-                g.window.v_min_deg,
-                g.window.v_max_deg,
-            ],
+            MaskShape::Pixels(g) => of(&g.window),
+            MaskShape::Window(w) => of(w),
             MaskShape::Cells {
                 h_edges_deg: h,
                 v_edges_deg: v,
@@ -251,6 +241,7 @@ impl MaskShape {
                 PixelFilter::Bilinear => MASK_BILINEAR,
             },
             MaskShape::Cells { .. } => MASK_CELLS,
+            MaskShape::Window(_) => MASK_WINDOW,
         }
     }
 
@@ -275,12 +266,14 @@ impl MaskShape {
                 }
                 Ok(Cow::Owned(cells))
             }
+            (MaskShape::Window(_), _) => Ok(Cow::Borrowed(&[])),
             _ => Err(GpuError::Config(format!(
                 "an adaptive state that does not fit the lamp's mask ({} values expected)",
                 match self {
                     MaskShape::Pixels(g) => format!("{} pixels", g.len()),
                     MaskShape::Cells { segments, .. } =>
                         format!("{} segment levels", segments.len()),
+                    MaskShape::Window(_) => unreachable!("a window takes any command"),
                 }
             ))),
         }
@@ -307,6 +300,7 @@ impl MaskShape {
                 })
                 .map(|(_, &l)| l as f64)
                 .sum(),
+            (MaskShape::Window(w), _) => w.contains(h_deg, v_deg) as u32 as f64,
             _ => 0.0,
         }
     }
@@ -316,6 +310,8 @@ impl MaskShape {
 /// and the state last uploaded.
 pub(crate) struct MaskSlot {
     pub shape: MaskShape,
+    /// Its layer of the mask array (None for a window, which has no values).
+    pub layer: Option<u32>,
     /// `[h offset, h count, h bins offset, h bins]` and the same for V (cells only).
     pub h_grid: [u32; 4],
     pub v_grid: [u32; 4],
@@ -333,8 +329,8 @@ impl MaskSlot {
     }
 }
 
-/// Every lamp mask of a renderer: one `R32Float` array layer each (as large as the largest
-/// mask; each uses its top-left corner), and the cells' edges with their bin tables.
+/// Every lamp mask of a renderer: one `R32Float` array layer for each with values (as large as
+/// the largest mask; each uses its top-left corner), and the cells' edges with their bin tables.
 pub(crate) struct MaskData {
     texture: wgpu::Texture,
     view: wgpu::TextureView,
@@ -365,10 +361,13 @@ impl MaskData {
             }
             size = [size[0].max(w), size[1].max(h)];
         }
-        if shapes.len() > max_layers as usize {
+        let valued = shapes
+            .iter()
+            .filter(|s| !matches!(s, MaskShape::Window(_)))
+            .count();
+        if valued > max_layers as usize {
             return Err(GpuError::Config(format!(
-                "{} adaptive lamps exceed this adapter's {max_layers} texture-array layers",
-                shapes.len()
+                "{valued} adaptive lamps exceed this adapter's {max_layers} texture-array layers"
             )));
         }
         let mut grid: Vec<f32> = Vec::new();
@@ -381,6 +380,7 @@ impl MaskData {
             grid.extend(bins.iter().map(|&b| b as f32));
             [at, e.len() as u32, bins_at, bins.len() as u32]
         };
+        let mut next_layer = 0u32;
         let slots: Vec<MaskSlot> = shapes
             .iter()
             .map(|shape| {
@@ -390,10 +390,15 @@ impl MaskData {
                         v_edges_deg,
                         ..
                     } => (table(h_edges_deg), table(v_edges_deg)),
-                    MaskShape::Pixels(_) => ([0; 4], [0; 4]),
+                    MaskShape::Pixels(_) | MaskShape::Window(_) => ([0; 4], [0; 4]),
                 };
+                let layer = (!matches!(shape, MaskShape::Window(_))).then(|| {
+                    next_layer += 1;
+                    next_layer - 1
+                });
                 MaskSlot {
                     shape: shape.clone(),
+                    layer,
                     h_grid,
                     v_grid,
                     last: None,
@@ -403,7 +408,7 @@ impl MaskData {
         if grid.is_empty() {
             grid.push(0.0);
         }
-        let layers = shapes.len().max(1) as u32;
+        let layers = next_layer.max(1);
         let texture = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("lamp masks"),
             size: wgpu::Extent3d {
@@ -430,7 +435,7 @@ impl MaskData {
         let kinds = shapes.iter().fold(0, |k, s| k | (1 << s.kind()));
         Ok(Self {
             // the one texel and value bound when there are no masks are not counted
-            bytes: if shapes.is_empty() {
+            bytes: if valued == 0 {
                 0
             } else {
                 size[0] as u64 * size[1] as u64 * layers as u64 * 4 + grid.len() as u64 * 4
@@ -456,6 +461,9 @@ impl MaskData {
                 "lamp mask {index} out of range ({count} adaptive lamps)"
             ))
         })?;
+        let Some(layer) = slot.layer else {
+            return Ok(()); // a window: nothing to upload
+        };
         if slot.is_current(state) {
             return Ok(());
         }
@@ -468,7 +476,7 @@ impl MaskData {
                 origin: wgpu::Origin3d {
                     x: 0,
                     y: 0,
-                    z: index as u32,
+                    z: layer,
                 },
                 aspect: wgpu::TextureAspect::All,
             },
@@ -608,7 +616,7 @@ mod tests {
         let model = AdaptiveModel::segmented(vec![seg("s0", ramp()), seg("s1", other)]).unwrap();
         let e = GpuAdaptive::from_model(&model).unwrap_err().to_string();
         assert!(e.contains("\"s1\"") && e.contains("one file"), "{e}");
-        // ... and render as one lamp per segment, a window as a one-cell mask at 1
+        // ... and render as one lamp per segment, a window as a window mask
         let lamps = GpuAdaptive::per_segment(&model).expect("per segment");
         assert_eq!(lamps.len(), 2);
         assert!(lamps.iter().all(|l| l.window.is_none()));
@@ -622,10 +630,11 @@ mod tests {
         .unwrap();
         let lamps = GpuAdaptive::per_segment(&windowed).unwrap();
         let mask = lamps[0].window.as_ref().unwrap();
-        let state = SegmentLamp::window_state();
-        assert_eq!(mask.values(&state).unwrap()[..], [1.0]);
-        assert_eq!(mask.transmission(&state, 2.9, 0.5), 1.0);
-        assert_eq!(mask.transmission(&state, 3.0, 0.5), 0.0);
+        assert_eq!(mask.kind(), MASK_WINDOW);
+        assert_eq!(mask.size(), [0, 0]);
+        let any = AdaptiveState::Levels(vec![]);
+        assert_eq!(mask.transmission(&any, 2.9, 0.5), 1.0);
+        assert_eq!(mask.transmission(&any, 3.0, 0.5), 0.0);
         // equal files that are separate allocations count as one file: one masked lamp
         let model = AdaptiveModel::segmented(vec![seg("s0", ramp()), seg("s1", ramp())]).unwrap();
         assert!(GpuAdaptive::from_model(&model).is_ok());

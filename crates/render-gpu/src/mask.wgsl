@@ -1,6 +1,6 @@
 // Transmission of an adaptive lamp's mask (mask.rs) at the lamp-frame angles hv = (H, V) in
 // degrees, 0 outside its window. The CPU twins: photometry::adaptive::PixelGrid::transmission
-// (pixels, nearest or bilinear) and mask.rs `MaskShape::transmission` (cells).
+// (pixels, nearest or bilinear) and mask.rs `MaskShape::transmission` (cells, windows).
 // MASK_KINDS (a pipeline constant, lighting.rs) has bit k set when some lamp has a mask of kind k,
 // so the code of absent kinds is compiled out.
 override MASK_KINDS: u32 = 0u;
@@ -32,6 +32,9 @@ fn mask_transmission(lamp: Lamp, hv: vec2<f32>) -> f32 {
     let w = lamp.mask_window_deg;
     if (hv.x < w.x || hv.x >= w.y || hv.y < w.z || hv.y >= w.w) {
         return 0.0;
+    }
+    if (mask_has(MASK_WINDOW) && lamp.mask_kind == MASK_WINDOW) {
+        return 1.0;
     }
     if (mask_has(MASK_CELLS) && lamp.mask_kind == MASK_CELLS) {
         let i = mask_cell(lamp.mask_h_grid, hv.x, w.x, w.y);

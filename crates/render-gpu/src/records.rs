@@ -24,6 +24,8 @@ pub const MASK_NEAREST: u32 = 1;
 pub const MASK_BILINEAR: u32 = 2;
 /// Piecewise constant over rectilinear cells (segment windows of one file, `mask`).
 pub const MASK_CELLS: u32 = 3;
+/// 1 inside the window, 0 outside (a segment with a file of its own, `mask`).
+pub const MASK_WINDOW: u32 = 4;
 
 /// Vehicles whose bodies can move after the renderer is built
 /// ([`crate::Renderer::set_vehicle_transforms`]); the triangles of vehicles with a higher index
@@ -92,7 +94,7 @@ gpu_record! {
         /// First ln r slice of the lamp's profile in the volume (volume3d).
         volume_first_slice: u32,
         /// The lamp's transmission mask (`mask`): [`MASK_NONE`], [`MASK_NEAREST`],
-        /// [`MASK_BILINEAR`] or [`MASK_CELLS`].
+        /// [`MASK_BILINEAR`], [`MASK_CELLS`] or [`MASK_WINDOW`].
         mask_kind: u32,
         /// Values of the mask in its layer of the mask array (pixels or cells), columns × rows.
         mask_size: [u32; 2],
@@ -218,6 +220,7 @@ pub fn wgsl_constants() -> Vec<WgslConst> {
         WgslConst::U32("MASK_NEAREST", MASK_NEAREST),
         WgslConst::U32("MASK_BILINEAR", MASK_BILINEAR),
         WgslConst::U32("MASK_CELLS", MASK_CELLS),
+        WgslConst::U32("MASK_WINDOW", MASK_WINDOW),
         WgslConst::F32("PI", std::f32::consts::PI),
         WgslConst::F32("DEG", 180.0 / std::f32::consts::PI),
         WgslConst::F32("RETRO_COS_VIEW_MIN", material::RETRO_COS_VIEW_MIN as f32),

@@ -85,7 +85,7 @@ impl Renderer {
                     volume_first_slice: l.profile as u32 * slices,
                     mask_kind: mask.map_or(MASK_NONE, |m| m.shape.kind()),
                     mask_size: mask.map_or([0; 2], |m| m.shape.size()),
-                    mask_layer: l.mask.unwrap_or(0) as u32,
+                    mask_layer: mask.and_then(|m| m.layer).unwrap_or(0),
                     _pad: 0,
                     mask_window_deg: mask
                         .map_or([0.0; 4], |m| m.shape.window_deg().map(|x| x as f32)),
