@@ -47,8 +47,10 @@ pub enum LawError {
     },
 }
 
-/// The law's settings (angles in degrees, times in seconds, speeds in km/h).
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+/// The law's settings (angles in degrees, times in seconds, speeds in km/h). Read from a TOML
+/// table with these names (every key optional, unknown keys refused).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct LawConfig {
     /// Added on every side of the H-V box of a road user's points.
     pub margin_deg: f64,

@@ -222,3 +222,46 @@ fn adb_test_hostile_numbers_end_cleanly() {
     assert_eq!(code, 2);
     assert!(err.contains("latency_s"), "{err}");
 }
+
+/// `--law FILE.toml` sets the law (here 0.5 s latency without prediction: scenario 1 fails near);
+/// an option overrides the file; an unknown key or a bad value is refused with exit 2.
+#[test]
+fn adb_test_reads_law_settings_from_a_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let law = dir.path().join("law.toml");
+    std::fs::write(&law, "latency_s = 0.5\npredict = false\nhold_s = 0.5\n").unwrap();
+    let law_arg = law.to_str().unwrap();
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "adb-test",
+            "--synthetic-ego",
+            "--scenario",
+            "1",
+            "--json",
+            "--law",
+        ];
+        args.push(law_arg);
+        args.extend_from_slice(extra);
+        nightdrive(&args)
+    };
+    let (code, out, err) = run(&[]);
+    assert_eq!(code, 1, "{err}");
+    let doc = json(&out);
+    assert_eq!(doc["law"]["latency_s"], 0.5);
+    assert_eq!(doc["law"]["predict"], false);
+    assert_eq!(doc["law"]["hold_s"], 0.5);
+    assert_eq!(doc["law"]["margin_deg"], 1.0);
+    let (code, out, err) = run(&["--latency-s", "0.1"]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(json(&out)["law"]["latency_s"], 0.1);
+    for bad in [
+        "latency = 0.5\n",
+        "margin_deg = -1.0\n",
+        "margin_deg = \"wide\"\n",
+    ] {
+        std::fs::write(&law, bad).unwrap();
+        let (code, out, err) = run(&[]);
+        assert_eq!(code, 2, "{bad}: {err}");
+        assert!(out.is_empty());
+    }
+}

@@ -57,6 +57,11 @@ pub struct Args {
     /// Write an HTML report with a plot per scenario
     #[arg(long, short = 'o', value_name = "REPORT.html")]
     pub output: Option<PathBuf>,
+    /// Law settings file (TOML: margin_deg, transition_deg, hysteresis_deg, latency_s, predict,
+    /// hold_s, speed_gate_kmh, speed_gate_hysteresis_kmh, rise_s, fall_s, update_period_s; each
+    /// optional); the options below override it
+    #[arg(long, value_name = "LAW.toml")]
+    pub law: Option<PathBuf>,
     /// Law: margin around a road user's points, degrees
     #[arg(long)]
     pub margin_deg: Option<f64>,
@@ -89,20 +94,31 @@ pub struct Args {
     pub sample_period_s: Option<f64>,
 }
 
-/// The law settings: the defaults with the command line's overrides.
-fn law_config(a: &Args) -> LawConfig {
-    let d = LawConfig::default();
-    LawConfig {
+/// Largest law settings file read.
+const MAX_LAW_FILE_BYTES: u64 = 1 << 20;
+
+/// The law settings: the defaults, or `--law`'s file, with the command line's overrides.
+fn law_config(a: &Args) -> anyhow::Result<LawConfig> {
+    let d = match &a.law {
+        Some(path) => {
+            let text = user_files::read_to_string(path, MAX_LAW_FILE_BYTES)
+                .with_context(|| format!("cannot read law settings {}", path.display()))?;
+            toml::from_str::<LawConfig>(&text)
+                .with_context(|| format!("law settings {}", path.display()))?
+        }
+        None => LawConfig::default(),
+    };
+    Ok(LawConfig {
         margin_deg: a.margin_deg.unwrap_or(d.margin_deg),
         transition_deg: a.transition_deg.unwrap_or(d.transition_deg),
         hysteresis_deg: a.hysteresis_deg.unwrap_or(d.hysteresis_deg),
         latency_s: a.latency_s.unwrap_or(d.latency_s),
-        predict: !a.no_predict,
+        predict: d.predict && !a.no_predict,
         rise_s: a.rise_s.unwrap_or(d.rise_s),
         fall_s: a.fall_s.unwrap_or(d.fall_s),
         update_period_s: a.update_period_s.unwrap_or(d.update_period_s),
         ..d
-    }
+    })
 }
 
 fn scenarios(spec: &str) -> anyhow::Result<Vec<&'static Scenario>> {
@@ -119,7 +135,7 @@ fn scenarios(spec: &str) -> anyhow::Result<Vec<&'static Scenario>> {
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let chosen = scenarios(&args.scenario)?;
-    let law = law_config(&args);
+    let law = law_config(&args)?;
     law.validate().context("law settings")?;
     let track_config = TrackConfig {
         sample_period_s: args
@@ -137,7 +153,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         None => (adb::synthetic::ego_scene(), "synthetic".to_string()),
     };
     if let Some(out) = &args.output {
-        user_files::refuse_inputs([out.as_path()], &scene.files)?;
+        let mut inputs = scene.files.clone();
+        inputs.extend(args.law.clone());
+        user_files::refuse_inputs([out.as_path()], &inputs)?;
     }
     let ego = Ego::from_scene(&scene, args.vehicle.as_deref())?;
     if ego.adaptive_count() == 0 && !args.json {
