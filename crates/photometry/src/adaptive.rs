@@ -372,9 +372,14 @@ impl AdaptiveModel {
             } => vec![Arc::new(d.sampler())],
             AdaptiveModel::Pixel { .. } => Vec::new(),
         };
+        let h_index = match self {
+            AdaptiveModel::Segmented(s) => HIndex::new(s),
+            AdaptiveModel::Pixel { .. } => HIndex::default(),
+        };
         AdaptiveSampler {
             model: self.clone(),
             samplers,
+            h_index,
         }
     }
 
@@ -415,6 +420,64 @@ impl AdaptiveModel {
 pub struct AdaptiveSampler {
     model: AdaptiveModel,
     samplers: Vec<Arc<Sampler>>,
+    h_index: HIndex,
+}
+
+/// The segments that can hold a direction, by its H, so that an evaluation tests a few windows
+/// instead of all: `edges` are the windows' distinct H edges, sorted; `bins[i]` the segments (in
+/// model order) whose window spans `[edges[i], edges[i+1])` or that have no window; `outside`
+/// those without a window, for H before the first edge or from the last one on. A window that
+/// holds H spans H's bin, because both its edges are among `edges`.
+#[derive(Clone, Debug, Default)]
+struct HIndex {
+    edges: Vec<f64>,
+    bins: Vec<Vec<u32>>,
+    outside: Vec<u32>,
+}
+
+impl HIndex {
+    fn new(segments: &[Segment]) -> Self {
+        let mut edges: Vec<f64> = segments
+            .iter()
+            .filter_map(|s| s.window)
+            .flat_map(|w| [w.h_min_deg, w.h_max_deg])
+            .collect();
+        edges.sort_by(f64::total_cmp);
+        edges.dedup();
+        let all = 0..segments.len() as u32;
+        let outside = all
+            .clone()
+            .filter(|&k| segments[k as usize].window.is_none())
+            .collect();
+        let bins = edges
+            .windows(2)
+            .map(|e| {
+                all.clone()
+                    .filter(|&k| {
+                        segments[k as usize]
+                            .window
+                            .is_none_or(|w| w.h_min_deg <= e[0] && w.h_max_deg >= e[1])
+                    })
+                    .collect()
+            })
+            .collect();
+        Self {
+            edges,
+            bins,
+            outside,
+        }
+    }
+
+    /// The segments to test at `h_deg`, in model order.
+    #[inline]
+    fn candidates(&self, h_deg: f64) -> &[u32] {
+        let i = self.edges.partition_point(|e| *e <= h_deg);
+        if i == 0 || i >= self.edges.len() {
+            &self.outside
+        } else {
+            &self.bins[i - 1]
+        }
+    }
 }
 
 impl AdaptiveSampler {
@@ -446,14 +509,16 @@ impl AdaptiveSampler {
         sample: impl Fn(&Sampler) -> f64,
     ) -> f64 {
         match (&self.model, state) {
-            (AdaptiveModel::Segmented(segments), AdaptiveState::Levels(levels)) => segments
+            (AdaptiveModel::Segmented(segments), AdaptiveState::Levels(levels)) => self
+                .h_index
+                .candidates(h_deg)
                 .iter()
-                .zip(&self.samplers)
-                .zip(levels)
-                .filter(|&((seg, _), &l)| {
-                    l > 0.0 && seg.window.is_none_or(|w| w.contains(h_deg, v_deg))
+                .map(|&k| k as usize)
+                .filter_map(|k| {
+                    let l = *levels.get(k)?;
+                    (l > 0.0 && segments[k].window.is_none_or(|w| w.contains(h_deg, v_deg)))
+                        .then(|| l as f64 * sample(&self.samplers[k]))
                 })
-                .map(|((_, s), &l)| l as f64 * sample(s))
                 .sum(),
             (AdaptiveModel::Pixel { base, grid }, AdaptiveState::Pixels(pixels)) => {
                 let t = grid.transmission(pixels, h_deg, v_deg);
@@ -609,6 +674,47 @@ mod tests {
         );
         assert!(AdaptiveModel::pixel(PixelBase::UniformCd(-1.0), grid).is_err());
         assert!(AdaptiveModel::segmented(Vec::new()).is_err());
+    }
+
+    #[test]
+    fn the_h_index_finds_every_window_that_holds_a_direction() {
+        // Overlapping windows, a window-less segment, gaps, and windows beyond the file: the sum
+        // through the index is the sum over every segment, to the bit.
+        let file = ramp();
+        let seg = |k: usize, w: Option<HvWindow>| Segment {
+            name: format!("s{k}"),
+            distribution: file.clone(),
+            window: w,
+        };
+        let segments = vec![
+            seg(0, Some(window([-20.0, 5.0], [-10.0, 0.0]))),
+            seg(1, Some(window([-3.0, 2.0], [-5.0, 10.0]))),
+            seg(2, None),
+            seg(3, Some(window([2.0, 30.0], [-10.0, 10.0]))),
+            seg(4, Some(window([-40.0, -25.0], [-10.0, 10.0]))),
+            seg(5, Some(window([-3.0, 2.0], [-10.0, -5.0]))),
+        ];
+        let levels = vec![1.0f32, 0.5, 0.25, 0.75, 1.0, 0.0];
+        let model = AdaptiveModel::segmented(segments.clone()).unwrap();
+        let state = AdaptiveState::Levels(levels.clone());
+        let s = model.sampler();
+        for i in 0..=130 {
+            for j in 0..=24 {
+                let (h, v) = (-45.0 + 0.7 * i as f64, -12.0 + j as f64);
+                let want: f64 = segments
+                    .iter()
+                    .zip(&levels)
+                    .filter(|(g, l)| **l > 0.0 && g.window.is_none_or(|w| w.contains(h, v)))
+                    .map(|(g, l)| *l as f64 * g.distribution.intensity_at_hv(h, v))
+                    .sum();
+                let got = s.intensity_at_hv(&state, h, v);
+                assert_eq!(
+                    got.to_bits(),
+                    want.to_bits(),
+                    "H {h} V {v}: {got} vs {want}"
+                );
+            }
+        }
     }
 
     #[test]
