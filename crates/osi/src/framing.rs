@@ -3,10 +3,10 @@
 //!
 //! - **Plain UDP**: one serialized message is one datagram (at most 65 507 bytes).
 //! - **esmini UDP** (esmini `EnvironmentSimulator/Modules/ScenarioEngine/SourceFiles/
-//!   OSIReporter.cpp`, `UpdateOSIGroundTruth`, and the receiver
-//!   `EnvironmentSimulator/Applications/osi_receiver`): a message is cut into chunks of at most
-//!   `OSI_MAX_UDP_DATA_SIZE` = 8192 bytes (8200 in older releases), each sent as one datagram
-//!   of the C struct `{ int counter; unsigned int datasize; char data[]; }` cut to
+//!   OSIReporter.cpp`, `UpdateOSIGroundTruth`, and its receiver
+//!   `EnvironmentSimulator/Applications/replayer/osi_receiver.cpp`): a message is cut into
+//!   chunks of at most `OSI_MAX_UDP_DATA_SIZE` = 8192 bytes (8200 in older releases), each sent
+//!   as one datagram of the C struct `{ int counter; unsigned int datasize; char data[]; }` cut to
 //!   `8 + datasize` bytes, in the sender's byte order (little-endian on every platform esmini
 //!   ships for):
 //!

@@ -36,8 +36,8 @@ use crate::messages::{GroundTruth, MovingObject, MovingObjectType, SensorView, T
 pub const OWN_VEHICLE: u32 = 0;
 /// Largest position component accepted, m (as the own protocol's `vehicle_pose`).
 pub const MAX_POSITION_M: f64 = 1e6;
-/// Most OSI ids remembered by [`IdMapping::ByOrder`] besides the ones it mapped: ids it had to
-/// ignore are not remembered, so the table is bounded by the scene's vehicles.
+/// Most OSI ids [`IdMapping::ByOrder`] assigns, whatever `others` says. It remembers only the ids
+/// it assigned (not those it ignored), so its table is bounded by the scene's vehicles and this.
 pub const MAX_TABLE_IDS: usize = 4096;
 
 /// Which OSI message the ground-truth stream carries (protobuf does not say which message a
@@ -419,7 +419,7 @@ impl Mapper {
                 Some(OWN_VEHICLE)
             } else {
                 match &self.config.ids {
-                    IdMapping::Table(t) => t.get(&osi_id).copied(),
+                    IdMapping::Table(t) => t.get(&osi_id).copied().filter(|&v| v != OWN_VEHICLE),
                     IdMapping::ByOrder { .. } => self.by_order.get(&osi_id).copied(),
                 }
             };
