@@ -4,6 +4,7 @@
 
 pub use adb::law::{ControlledLamp, Detection, DimRegion, Law, LawConfig, LawError};
 use glam::{DMat4, DVec3};
+use photometry::adaptive::AdaptiveState;
 use scene::{LampId, Scene, Vehicle, VehicleId};
 
 use crate::LiveScene;
@@ -12,14 +13,16 @@ use crate::LiveScene;
 /// sit (a body of the scene's box or glTF kind).
 const REAR_LAMP_HEIGHT_M: f64 = 0.8;
 const REAR_LAMP_INSET_M: f64 = 0.15;
+/// Bounds shorter than this are a vehicle's lamp lenses alone, not a body, m.
+const MIN_BODY_LENGTH_M: f64 = 1.0;
 /// Rear lamps of a vehicle without a body: 3.5 m behind its front axle, ±0.75 m (the track test's
 /// stimulus, `adb::track::geometry`).
 const DEFAULT_REAR_LAMP_M: DVec3 = DVec3::new(-3.5, 0.75, REAR_LAMP_HEIGHT_M);
 
 /// The points of scene vehicle `v` that a glare-free high beam keeps out of the beam, in `v`'s
 /// own frame: its driver's eye (`eye_m`), each of its lamps (an oncoming car's headlamps) and two
-/// rear lamps (at the back of its body, `REAR_LAMP_INSET_M` inside its sides, 0.8 m up, or
-/// 3.5 m behind the front axle and ±0.75 m without a body).
+/// rear lamps (at the back of its body, 0.15 m inside its sides, 0.8 m up, or 3.5 m behind the
+/// front axle and ±0.75 m without a body).
 pub fn protected_points_m(scene: &Scene, v: &Vehicle) -> Vec<DVec3> {
     let mut p = vec![v.eye_m];
     p.extend(
@@ -28,13 +31,15 @@ pub fn protected_points_m(scene: &Scene, v: &Vehicle) -> Vec<DVec3> {
             .filter_map(|&l| scene.lamps.get(l))
             .map(|l| l.parent_from_lamp().transform_point3(DVec3::ZERO)),
     );
+    // The bounds hold the lamps' lens quads too: a vehicle without a body has bounds a few cm
+    // long, which are no body.
     let rear = match v.body_bounds_m() {
-        Some((lo, hi)) => DVec3::new(
+        Some((lo, hi)) if hi.x - lo.x > MIN_BODY_LENGTH_M => DVec3::new(
             lo.x,
             (hi.y - REAR_LAMP_INSET_M).max(0.0),
             REAR_LAMP_HEIGHT_M.clamp(lo.z, hi.z),
         ),
-        None => DEFAULT_REAR_LAMP_M,
+        _ => DEFAULT_REAR_LAMP_M,
     };
     p.push(rear);
     p.push(rear * DVec3::new(1.0, -1.0, 1.0));
@@ -132,7 +137,23 @@ impl AdbDriver {
     }
 
     /// One law update at `now_s` with the own vehicle at `speed_kmh` and `detections` (ego
-    /// vehicle frame), applied to `live`'s lamps.
+    /// vehicle frame): the state of each lamp of [`Self::lamps`].
+    pub fn commands(
+        &mut self,
+        now_s: f64,
+        speed_kmh: f64,
+        detections: &[Detection],
+    ) -> Vec<(LampId, AdaptiveState)> {
+        let commands = self.law.update(now_s, speed_kmh, detections);
+        let mut out = Vec::with_capacity(commands.len());
+        for ((&lamp, c), regions) in self.lamps.iter().zip(commands).zip(&mut self.regions) {
+            *regions = c.regions;
+            out.push((lamp, c.state));
+        }
+        out
+    }
+
+    /// [`Self::commands`], applied to `live`'s lamps.
     pub fn update(
         &mut self,
         live: &mut LiveScene,
@@ -140,10 +161,23 @@ impl AdbDriver {
         speed_kmh: f64,
         detections: &[Detection],
     ) {
-        let commands = self.law.update(now_s, speed_kmh, detections);
-        for ((&lamp, c), regions) in self.lamps.iter().zip(commands).zip(&mut self.regions) {
-            *regions = c.regions;
-            if live.set_lamp_adaptive_state(lamp, c.state).is_err() {
+        for (lamp, state) in self.commands(now_s, speed_kmh, detections) {
+            if live.set_lamp_adaptive_state(lamp, state).is_err() {
+                self.refused += 1;
+            }
+        }
+    }
+
+    /// [`Self::commands`], applied to `scene`'s lamps.
+    pub fn update_scene(
+        &mut self,
+        scene: &mut Scene,
+        now_s: f64,
+        speed_kmh: f64,
+        detections: &[Detection],
+    ) {
+        for (lamp, state) in self.commands(now_s, speed_kmh, detections) {
+            if scene.set_lamp_adaptive_state(lamp, state).is_err() {
                 self.refused += 1;
             }
         }
@@ -154,4 +188,26 @@ impl AdbDriver {
         let d = traffic_detections(live.scene(), self.own, now_s);
         self.update(live, now_s, speed_kmh, &d);
     }
+}
+
+/// The law of every vehicle with an adaptive lamp, run once on the scene's traffic as it stands
+/// (each vehicle protects every other one; the first update applies its targets at once, with no
+/// slew) with the vehicles at `speed_kmh`, and applied to the scene's lamps: what `render --adb`
+/// shows. Returns the drivers (their lamps and regions).
+pub fn apply_to_scene(
+    scene: &mut Scene,
+    config: LawConfig,
+    speed_kmh: f64,
+) -> Result<Vec<AdbDriver>, LawError> {
+    let mut drivers = Vec::new();
+    for v in 0..scene.vehicles.len() {
+        let mut d = AdbDriver::new(scene, v, config)?;
+        if d.lamps().is_empty() {
+            continue;
+        }
+        let detections = traffic_detections(scene, v, 0.0);
+        d.update_scene(scene, 0.0, speed_kmh, &detections);
+        drivers.push(d);
+    }
+    Ok(drivers)
 }

@@ -82,6 +82,21 @@ pub struct Args {
     /// Also write an OpenEXR with the quantity in float32 channel Y (and scene-linear R, G, B for luminance)
     #[arg(long, value_name = "OUT.exr")]
     pub exr: Option<PathBuf>,
+    /// Apply the glare-free high beam (docs/adb.md, default law settings) before rendering: every
+    /// vehicle with an adaptive (matrix or pixel) lamp dims it around the scene's other vehicles
+    /// (their eyes, lamps and rear lamps)
+    #[arg(long)]
+    pub adb: bool,
+    /// With --adb: the vehicles' speed for the law's speed gate, km/h (0 … 300; below 32 km/h the
+    /// adaptive lamps are off)
+    #[arg(
+        long,
+        value_name = "KMH",
+        default_value_t = 80.0,
+        allow_negative_numbers = true,
+        requires = "adb"
+    )]
+    pub adb_speed_kmh: f64,
 }
 
 /// What to render, resolved from the arguments and the scene.
@@ -269,7 +284,10 @@ fn to_png_rgb8(
 }
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let scene = scene::load(&args.scene)?;
+    let mut scene = scene::load(&args.scene)?;
+    if args.adb {
+        apply_adb(&mut scene, args.adb_speed_kmh)?;
+    }
     let view = pick_view(&scene, args.view.as_deref())?.clone();
     let (width, height) = image_size(&view, args.width, args.height)?;
     let quantity: Quantity = args.quantity.into();
@@ -365,6 +383,45 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// `--adb`: the law on the scene's traffic, with a note on stderr of what it dimmed.
+fn apply_adb(scene: &mut scene::Scene, speed_kmh: f64) -> anyhow::Result<()> {
+    if !(speed_kmh.is_finite() && (0.0..=300.0).contains(&speed_kmh)) {
+        bail!("--adb-speed-kmh {speed_kmh}: expected a speed from 0 to 300 km/h");
+    }
+    let drivers = live_scene::sim::adb::apply_to_scene(
+        scene,
+        live_scene::sim::adb::LawConfig::default(),
+        speed_kmh,
+    )
+    .map_err(|e| anyhow::anyhow!("--adb: {e}"))?;
+    if drivers.is_empty() {
+        bail!("--adb: no vehicle of the scene has an adaptive (matrix or pixel) lamp");
+    }
+    for d in &drivers {
+        for (&lamp, regions) in d.lamps().iter().zip(d.regions()) {
+            let r: Vec<String> = regions
+                .iter()
+                .map(|r| {
+                    format!(
+                        "H {:.2}…{:.2}°, V {:.2}…{:.2}°",
+                        r.h_deg[0], r.h_deg[1], r.v_deg[0], r.v_deg[1]
+                    )
+                })
+                .collect();
+            eprintln!(
+                "adb: {} dims {}",
+                scene.lamps[lamp].name,
+                if r.is_empty() {
+                    "nothing".to_string()
+                } else {
+                    r.join("; ")
+                }
+            );
+        }
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -392,6 +449,8 @@ mod tests {
             lighting: crate::cmd::util::Lighting::Map2d,
             output: png.clone(),
             exr: Some(exr.clone()),
+            adb: false,
+            adb_speed_kmh: 80.0,
         };
         assert_eq!(run(args).unwrap(), ExitCode::SUCCESS);
         let img = colorimetry::image_io::read_png8(&png).unwrap();
@@ -441,9 +500,145 @@ mod tests {
             lighting: crate::cmd::util::Lighting::Map2d,
             output: dir.path().join("x.png"),
             exr: None,
+            adb: false,
+            adb_speed_kmh: 80.0,
         };
         let err = run(args).unwrap_err().to_string();
         assert!(err.contains("nope") && err.contains("overview"), "{err}");
         assert!(!dir.path().join("x.png").exists());
+    }
+
+    /// `--adb` on adb-oncoming.toml, read back from the CPU reference: a board where the
+    /// oncoming driver's eye is (the oncoming car's body left out, so that nothing stands in
+    /// front of it) gets only the low beams' light with the law on, while a board as far to the
+    /// right of the ego's axis is lit as without it.
+    #[test]
+    fn adb_darkens_the_oncoming_drivers_eye() {
+        let dir = tempfile::tempdir().unwrap();
+        let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
+        let abs = |p: &str| format!("{:?}", examples.join(p).display().to_string());
+        let text = std::fs::read_to_string(examples.join("scenes/adb-oncoming.toml"))
+            .unwrap()
+            .replace(
+                "\"parts/adb-ego-car.toml\"",
+                &abs("scenes/parts/adb-ego-car.toml"),
+            )
+            .replace("\"../lamps/low-beam.ies\"", &abs("lamps/low-beam.ies"))
+            .replace("[vehicle.body]\nmodel = \"../models/car.gltf\"\n", "");
+        let base = dir.path().join("base.toml");
+        std::fs::write(&base, &text).unwrap();
+        let sc = scene::load(&base).unwrap();
+        let ego = sc.vehicle_by_name("ego").unwrap();
+        let on = sc.vehicle_by_name("oncoming").unwrap();
+        assert!(!text.contains("car.gltf"), "the oncoming body is left out");
+        let v = &sc.vehicles;
+        let eye = v[on].world_from_vehicle.transform_point3(v[on].eye_m);
+        let ego_from_world = v[ego].world_from_vehicle.inverse();
+        let e = ego_from_world.transform_point3(eye);
+        let mirror = v[ego]
+            .world_from_vehicle
+            .transform_point3(glam::DVec3::new(e.x, -e.y, e.z));
+        let camera = v[ego]
+            .world_from_vehicle
+            .transform_point3(glam::DVec3::new(5.0, 0.0, 1.2));
+        let lamps = v[ego]
+            .world_from_vehicle
+            .transform_point3(glam::DVec3::new(0.75, 0.0, 0.68));
+        let mut scene_text = text;
+        for (name, p) in [("eye", eye), ("mirror", mirror)] {
+            scene_text += &format!(
+                "\n[[object]]\nkind = \"board\"\nname = \"{name}-board\"\nposition_m = [{}, {}, 0.0]\n\
+                 size_m = [0.4, 2.0]\nface_toward_m = [{}, {}, 0.0]\nreflectance = 0.5\n\
+                 [[view]]\nname = \"{name}\"\nkind = \"free\"\nposition_m = [{}, {}, {}]\n\
+                 look_at_m = [{}, {}, {}]\nvfov_deg = 0.5\nimage = [8, 8]\n",
+                p.x, p.y, lamps.x, lamps.y, camera.x, camera.y, camera.z, p.x, p.y, p.z
+            );
+        }
+        let path = dir.path().join("boards.toml");
+        std::fs::write(&path, scene_text).unwrap();
+        let centre_lx_on = |backend: BackendChoice, view: &str, adb: bool| {
+            let exr = dir.path().join(format!("{view}-{adb}-{backend:?}.exr"));
+            let args = Args {
+                scene: path.clone(),
+                view: Some(view.into()),
+                backend,
+                quantity: QuantityArg::Illuminance,
+                false_color: false,
+                range: None,
+                width: None,
+                height: None,
+                no_shadows: true,
+                lighting: crate::cmd::util::Lighting::Map2d,
+                output: dir.path().join(format!("{view}-{adb}-{backend:?}.png")),
+                exr: Some(exr.clone()),
+                adb,
+                adb_speed_kmh: 80.0,
+            };
+            assert_eq!(run(args).unwrap(), ExitCode::SUCCESS);
+            let img = colorimetry::image_io::read_exr(&exr).unwrap();
+            let c: Vec<f64> = [27, 28, 35, 36].iter().map(|&i| img.y[i] as f64).collect();
+            c.iter().sum::<f64>() / 4.0
+        };
+        let centre_lx = |view: &str, adb: bool| centre_lx_on(BackendChoice::Cpu, view, adb);
+        // What the low beams alone give the eye board, from the scene's own lamp function.
+        let sc = scene::load(&path).unwrap();
+        let board = sc
+            .meshes
+            .iter()
+            .position(|m| m.name == "eye-board")
+            .unwrap();
+        let _ = board;
+        let (eye_off, eye_on) = (centre_lx("eye", false), centre_lx("eye", true));
+        let (mirror_off, mirror_on) = (centre_lx("mirror", false), centre_lx("mirror", true));
+        assert!(
+            eye_off > 1.0,
+            "the high beam lights the eye board: {eye_off} lx"
+        );
+        assert!(
+            eye_on < 0.1 * eye_off,
+            "dimmed at the eye: {eye_on} lx with --adb, {eye_off} lx without"
+        );
+        assert!(
+            (mirror_on - mirror_off).abs() <= 1e-6 * mirror_off && mirror_off > 1.0,
+            "as far right: {mirror_on} vs {mirror_off} lx"
+        );
+        let low_lx: f64 = sc.vehicles[ego]
+            .lamps
+            .iter()
+            .map(|&l| &sc.lamps[l])
+            .filter(|l| l.adaptive().is_none())
+            .map(|l| {
+                let d = eye - l.world_position_m();
+                let n = (lamps - eye).normalize();
+                l.intensity_cd(d) * (-d.dot(n) / d.length()) / d.length_squared()
+            })
+            .sum();
+        eprintln!(
+            "eye board: {eye_off:.3} lx → {eye_on:.4} lx with --adb (low beams alone {low_lx:.4} \
+             lx); mirrored board: {mirror_off:.3} → {mirror_on:.3} lx"
+        );
+        assert!(
+            (eye_on - low_lx).abs() <= 0.05 * low_lx,
+            "with --adb the eye gets the low beams' {low_lx} lx: {eye_on} lx"
+        );
+        // The GPU read-back (lavapipe in CI) shows the same.
+        if render_gpu::test_context().is_some() {
+            let g = |view, adb| centre_lx_on(BackendChoice::Gpu, view, adb);
+            let (eye_off, eye_on) = (g("eye", false), g("eye", true));
+            let (mirror_off, mirror_on) = (g("mirror", false), g("mirror", true));
+            eprintln!(
+                "GPU: eye board {eye_off:.3} → {eye_on:.4} lx; mirrored {mirror_off:.3} → \
+                 {mirror_on:.3} lx"
+            );
+            assert!(
+                eye_off > 1.0 && eye_on < 0.1 * eye_off,
+                "{eye_on} vs {eye_off}"
+            );
+            assert!(
+                (eye_on - low_lx).abs() <= 0.05 * low_lx,
+                "{eye_on} vs {low_lx}"
+            );
+            assert!((mirror_on - mirror_off).abs() <= 1e-3 * mirror_off);
+        }
     }
 }

@@ -212,6 +212,19 @@ fn cases(traj: &str, to: &str) -> Vec<Vec<String>> {
             ],
         },
         Cases {
+            head: vec![
+                "render",
+                "examples/scenes/adb-oncoming.toml",
+                "--backend",
+                "cpu",
+                "--adb",
+                "-o",
+                "OUT/a.png",
+            ],
+            defaults: vec![("--width", "16"), ("--height", "9")],
+            hostile: vec![("--adb-speed-kmh", f.clone())],
+        },
+        Cases {
             head: vec!["grid", SCENE],
             defaults: vec![],
             hostile: vec![("--plane", planes())],
@@ -286,6 +299,11 @@ fn cases(traj: &str, to: &str) -> Vec<Vec<String>> {
                 ("--duration-s", f.clone()),
                 ("--listen", ports.clone()),
             ],
+        },
+        Cases {
+            head: serve(&["--adb"]),
+            defaults: serving.to_vec(),
+            hostile: vec![("--adb-speed-kmh", f.clone())],
         },
         Cases {
             head: serve(&["--record", "OUT/rec.ndrec"]),
