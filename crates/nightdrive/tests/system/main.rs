@@ -5,6 +5,7 @@
 
 mod cli_report;
 mod loopback;
+mod osi_python;
 mod python_client;
 mod serve_signals;
 mod serve_window_xvfb;
