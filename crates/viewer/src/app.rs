@@ -209,6 +209,10 @@ impl ApplicationHandler for App<'_> {
                             KeyCode::Digit4 => e.mode = CameraMode::Screen25m,
                             KeyCode::Digit5 => e.mode = CameraMode::FreeFly,
                             KeyCode::Space => e.drive.auto = !e.drive.auto,
+                            KeyCode::KeyB => {
+                                let on = !e.adb_on();
+                                e.set_adb(on);
+                            }
                             KeyCode::F12 => g.shot_request = true,
                             KeyCode::Escape => el.exit(),
                             _ => {}

@@ -275,6 +275,13 @@ pub struct Engine {
     pub reload_message: Option<String>,
     pub reload_error: bool,
     pub frames: u64,
+    /// The glare-free high beam on the driven car's adaptive lamps (key B), on the scene's other
+    /// vehicles; None: off, the lamps as the scene has them.
+    adb: Option<live_scene::sim::AdbDriver>,
+    /// The law's clock, s (the frames' time steps since it was switched on).
+    adb_time_s: f64,
+    /// Why the law could not be switched on, until the next try.
+    pub adb_message: Option<String>,
 }
 
 fn build_renderer(
@@ -380,8 +387,77 @@ impl Engine {
             reload_message: None,
             reload_error: false,
             frames: 0,
+            adb: None,
+            adb_time_s: 0.0,
+            adb_message: None,
             live,
         })
+    }
+
+    /// Whether the glare-free high beam is on.
+    pub fn adb_on(&self) -> bool {
+        self.adb.is_some()
+    }
+
+    /// Switches the glare-free high beam (docs/adb.md, default settings) on the driven car's
+    /// adaptive lamps on or off; off puts every segment and pixel of those lamps back fully on.
+    /// A car without an adaptive lamp leaves it off with a message.
+    pub fn set_adb(&mut self, on: bool) {
+        self.adb_message = None;
+        if !on {
+            if let Some(d) = self.adb.take() {
+                for &l in d.lamps() {
+                    if let Some(full) = self.live.scene().lamps[l]
+                        .adaptive()
+                        .map(|a| a.sampler.model().full_state())
+                    {
+                        let _ = self.live.set_lamp_adaptive_state(l, full);
+                    }
+                }
+            }
+            return;
+        }
+        let Some(ego) = self.ego else {
+            self.adb_message = Some("ADB: the scene has no car to drive".into());
+            return;
+        };
+        match live_scene::sim::AdbDriver::new(
+            self.live.scene(),
+            ego,
+            live_scene::sim::adb::LawConfig::default(),
+        ) {
+            Ok(d) if d.lamps().is_empty() => {
+                self.adb_message = Some(format!(
+                    "ADB: {} has no adaptive (matrix or pixel) lamp",
+                    self.live.scene().vehicles[ego].name
+                ));
+            }
+            Ok(d) => {
+                self.adb = Some(d);
+                self.adb_time_s = 0.0;
+            }
+            Err(e) => self.adb_message = Some(format!("ADB: {e}")),
+        }
+    }
+
+    /// Per lamp the law drives, its name and the H-V boxes it dimmed at the last frame (degrees:
+    /// H from, to; V from, to).
+    pub fn adb_regions(&self) -> Vec<(String, Vec<[f64; 4]>)> {
+        let Some(d) = &self.adb else {
+            return Vec::new();
+        };
+        d.lamps()
+            .iter()
+            .zip(d.regions())
+            .map(|(&l, r)| {
+                (
+                    self.live.scene().lamps[l].name.clone(),
+                    r.iter()
+                        .map(|r| [r.h_deg[0], r.h_deg[1], r.v_deg[0], r.v_deg[1]])
+                        .collect(),
+                )
+            })
+            .collect()
     }
 
     /// The scene with its current state.
@@ -536,6 +612,14 @@ impl Engine {
             let pose = self.drive.pose(road.as_ref());
             self.live.set_vehicle_pose(v, pose);
         }
+        if let Some(d) = self.adb.as_mut() {
+            self.adb_time_s += dt_s.max(0.0);
+            d.update_on_traffic(
+                &mut self.live,
+                self.adb_time_s,
+                self.drive.speed_mps.abs() * 3.6,
+            );
+        }
         match self.display.to_gpu() {
             Ok(d) => {
                 self.renderer.set_display(d);
@@ -683,5 +767,65 @@ mod tests {
         );
         assert!(moved > 100, "the body moved with the car ({moved} px)");
         assert_eq!(driver, 0, "the driver's view hides the own body");
+    }
+
+    /// Key B's glare-free high beam on adb-oncoming.toml: at 90 km/h it dims a box around the
+    /// oncoming car in both matrix lamps (some segments at 0, most at 1); off puts every segment
+    /// back at 1; a car without adaptive lamps leaves it off with a message (GPU; lavapipe in CI).
+    #[test]
+    fn adb_key_dims_around_the_oncoming_car_and_back() {
+        let Some(ctx) = render_gpu::test_context() else {
+            return;
+        };
+        let scenes = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/scenes");
+        let opts = |name: &str| EngineOptions {
+            scene_path: scenes.join(name),
+            view: None,
+            variant: Variant::parse("map2d").unwrap(),
+            size: [64, 36],
+        };
+        let mut e = Engine::new(&ctx, opts("adb-oncoming.toml")).unwrap();
+        let levels = |e: &Engine| -> Vec<Vec<f32>> {
+            let s = e.scene();
+            s.vehicles[e.ego.unwrap()]
+                .lamps
+                .iter()
+                .filter_map(|&l| match s.lamps[l].adaptive().map(|a| &a.state) {
+                    Some(photometry::adaptive::AdaptiveState::Levels(v)) => Some(v.clone()),
+                    _ => None,
+                })
+                .collect()
+        };
+        assert!(!e.adb_on());
+        e.set_adb(true);
+        assert!(e.adb_on(), "{:?}", e.adb_message);
+        e.drive.speed_mps = 25.0;
+        e.frame(0.0).unwrap();
+        let l = levels(&e);
+        assert_eq!(l.len(), 2);
+        for lamp in &l {
+            let off = lamp.iter().filter(|&&v| v == 0.0).count();
+            assert!(off > 0 && off < lamp.len() / 2, "{lamp:?}");
+        }
+        let r = e.adb_regions();
+        assert_eq!(r.len(), 2);
+        assert!(r.iter().all(|(_, boxes)| boxes.len() == 1), "{r:?}");
+        // Oncoming in the other lane: the box lies left of the axis (negative H).
+        assert!(r[0].1[0][0] < 0.0, "{r:?}");
+        e.set_adb(false);
+        assert!(levels(&e).iter().flatten().all(|&v| v == 1.0));
+        e.frame(0.0).unwrap();
+        let mut plain = Engine::new(&ctx, opts("country-road.toml")).unwrap();
+        plain.set_adb(true);
+        assert!(!plain.adb_on());
+        assert!(
+            plain
+                .adb_message
+                .as_deref()
+                .unwrap_or("")
+                .contains("adaptive"),
+            "{:?}",
+            plain.adb_message
+        );
     }
 }

@@ -55,6 +55,28 @@ fn side(
         };
         ui.colored_label(c, m);
     }
+    // The glare-free high beam (key B) and what it dims.
+    ui.label(format!(
+        "ADB (B): {}",
+        if e.adb_on() { "on" } else { "off" }
+    ));
+    if let Some(m) = &e.adb_message {
+        ui.colored_label(Color32::LIGHT_RED, m);
+    }
+    for (lamp, regions) in e.adb_regions() {
+        let r: Vec<String> = regions
+            .iter()
+            .map(|b| format!("H {:.1}…{:.1}°, V {:.1}…{:.1}°", b[0], b[1], b[2], b[3]))
+            .collect();
+        ui.label(format!(
+            "{lamp}: {}",
+            if r.is_empty() {
+                "nothing dimmed".to_string()
+            } else {
+                format!("dims {}", r.join("; "))
+            }
+        ));
+    }
     ui.separator();
     // Timing.
     ui.label(format!(
