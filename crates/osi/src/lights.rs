@@ -9,7 +9,7 @@
 //! |---|---|
 //! | `head_light` (4) | `low-beam` |
 //! | `high_beam` (5) | `high-beam` |
-//! | `front_fog_light` (2) | `front-fog` |
+//! | `front_fog_light` (2) | `front-fog`, `fog` |
 //! | `rear_fog_light` (3) | `rear-fog` |
 //! | `brake_light_state` (7) | `brake` |
 //! | `tail_light` (11) | `tail` |
@@ -44,20 +44,26 @@ pub enum LampFunction {
 }
 
 impl LampFunction {
-    /// The switching-group name the function switches.
-    pub fn group(self) -> &'static str {
+    /// The switching-group names the function switches: for the front fog lamps `front-fog`
+    /// and `fog` (the scene format's own name for them), one name for the others.
+    pub fn groups(self) -> &'static [&'static str] {
         match self {
-            LampFunction::LowBeam => "low-beam",
-            LampFunction::HighBeam => "high-beam",
-            LampFunction::FrontFog => "front-fog",
-            LampFunction::RearFog => "rear-fog",
-            LampFunction::Brake => "brake",
-            LampFunction::Tail => "tail",
-            LampFunction::Reversing => "reversing",
-            LampFunction::IndicatorLeft => "indicator-left",
-            LampFunction::IndicatorRight => "indicator-right",
-            LampFunction::LicencePlate => "licence-plate",
+            LampFunction::LowBeam => &["low-beam"],
+            LampFunction::HighBeam => &["high-beam"],
+            LampFunction::FrontFog => &["front-fog", "fog"],
+            LampFunction::RearFog => &["rear-fog"],
+            LampFunction::Brake => &["brake"],
+            LampFunction::Tail => &["tail"],
+            LampFunction::Reversing => &["reversing"],
+            LampFunction::IndicatorLeft => &["indicator-left"],
+            LampFunction::IndicatorRight => &["indicator-right"],
+            LampFunction::LicencePlate => &["licence-plate"],
         }
+    }
+
+    /// The first of [`LampFunction::groups`].
+    pub fn group(self) -> &'static str {
+        self.groups()[0]
     }
 }
 
@@ -136,6 +142,8 @@ mod tests {
         assert!(!group_matches("xlow-beam", "low-beam"));
         assert!(!group_matches("low-beam-left", "low-beam"));
         assert!(!group_matches("beam", "low-beam"));
+        assert_eq!(LampFunction::FrontFog.groups(), &["front-fog", "fog"]);
+        assert_eq!(LampFunction::Tail.groups(), &["tail"]);
     }
 
     #[test]

@@ -391,11 +391,13 @@ impl Mapper {
                 .and_then(|c| c.light_state.as_ref());
             if let Some(ls) = ls {
                 for (function, on) in lights::switches(ls) {
-                    for index in self.config.groups.lamps(vehicle, function.group()) {
-                        u.lamps.entry(index).or_default().merge(LampChange {
-                            on: Some(on),
-                            ..Default::default()
-                        });
+                    for name in function.groups() {
+                        for index in self.config.groups.lamps(vehicle, name) {
+                            u.lamps.entry(index).or_default().merge(LampChange {
+                                on: Some(on),
+                                ..Default::default()
+                            });
+                        }
                     }
                 }
             }
