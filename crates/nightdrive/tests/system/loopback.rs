@@ -297,7 +297,7 @@ fn lamps_move_as_sent_and_bad_packets_are_counted_and_dropped() {
                     DropReason::BadMagic
                 }
                 2 => {
-                    b[4] = 2 + (next() % 200) as u8;
+                    b[4] = 3 + (next() % 200) as u8;
                     DropReason::UnknownVersion
                 }
                 3 => {
