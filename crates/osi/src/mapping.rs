@@ -25,7 +25,11 @@ use std::collections::BTreeMap;
 use std::time::Instant;
 
 use prost::Message as _;
-use sim_link::receiver::{LampStatus, Pose, SimState, VehicleState};
+use std::sync::Arc;
+
+use sim_link::receiver::{
+    AdaptiveCommand, AdaptiveStatus, LampStatus, Pose, SimState, VehicleState,
+};
 
 use crate::ext::{self, LampCommands};
 use crate::frames::{self, VehicleGeometryDefaults};
@@ -157,8 +161,7 @@ impl Update {
     /// and `lamp_state` packets received at `now`: a pose replaces the vehicle's pose (and
     /// its receipt time, for extrapolation); a lamp change modifies the lamp's held status (or
     /// the default status, "as the scene has it", for a lamp never commanded). Segment levels
-    /// are not applied here: they go into sim-link's adaptive state with the receiver's
-    /// generation counter ([`Update::segment_levels`]).
+    /// need the receiver's generation counter: [`Update::apply_segment_levels`].
     pub fn apply(&self, state: &mut SimState, now: Instant) {
         for (&id, u) in &self.vehicles {
             let v: &mut VehicleState = if id == OWN_VEHICLE {
@@ -174,6 +177,27 @@ impl Update {
                 let status = v.lamp(index);
                 v.lamps.insert(index, change.applied_to(status));
             }
+        }
+    }
+
+    /// Sets the segment levels the message carries as sim-link's receiver sets a
+    /// `segment_levels` packet's: each an [`AdaptiveCommand::Levels`] with the next
+    /// `generation` (the receiver's counter, which must grow with every adaptive command).
+    pub fn apply_segment_levels(&self, state: &mut SimState, generation: &mut u64) {
+        for (id, lamp, levels) in self.segment_levels() {
+            *generation += 1;
+            let v = if id == OWN_VEHICLE {
+                &mut state.own
+            } else {
+                state.others.entry(id).or_default()
+            };
+            v.adaptive.insert(
+                lamp,
+                AdaptiveStatus {
+                    command: AdaptiveCommand::Levels(Arc::from(levels)),
+                    generation: *generation,
+                },
+            );
         }
     }
 

@@ -265,6 +265,14 @@ fn extension_commands_lamps_after_ground_truth() {
         u.segment_levels().collect::<Vec<_>>(),
         vec![(0, 0, &[0.0f32, 1.0][..])]
     );
+    let mut generation = 41;
+    u.apply_segment_levels(&mut state, &mut generation);
+    let a = &state.own.adaptive[&0];
+    assert_eq!((generation, a.generation), (42, 42));
+    assert_eq!(
+        a.command,
+        sim_link::receiver::AdaptiveCommand::Levels(vec![0.0f32, 1.0].into())
+    );
     assert_eq!(
         m.counters().objects_unmapped,
         1,
