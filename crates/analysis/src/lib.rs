@@ -11,6 +11,7 @@
 
 #![forbid(unsafe_code)]
 
+pub mod adb_photometry;
 pub mod aim;
 pub mod check;
 pub mod compare;

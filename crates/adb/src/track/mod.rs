@@ -26,6 +26,7 @@
 //! The transition zone ([`transition`]) is checked with the ego standing at ranges inside the
 //! scenario, after the law has settled.
 
+pub mod commanded;
 pub mod geometry;
 pub mod scenario;
 pub mod transition;

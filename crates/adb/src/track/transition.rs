@@ -10,17 +10,15 @@
 //! by a 0.05° scan and then bisection to 10⁻⁹°. A region with no unreduced light beyond an edge
 //! (a full-height matrix column has no vertical edge) has no transition zone there.
 //!
-//! The track test checks it with the ego vehicle standing still at the middle of each of the
-//! scenario's bins, the law updated with the same detection until its levels have settled (the
-//! slews, the hold and 0.5 s more), because S9.4.1.6.4.5 is a photometric requirement on a beam,
-//! not on the beam in motion.
+//! The track test checks it on the lamps as commanded at the middle of each of the scenario's
+//! bins, once the law has settled ([`super::commanded::settled`]), because S9.4.1.6.4.5 is a
+//! photometric requirement on a beam, not on the beam in motion.
 
 use photometry::adaptive::{AdaptiveSampler, AdaptiveState};
 
-use super::geometry::{self, Layout};
-use super::scenario::{Scenario, Stimulus};
+use super::scenario::Scenario;
 use super::{Ego, TrackConfig, TrackError};
-use crate::law::{Detection, DimRegion, Law, LawConfig};
+use crate::law::{DimRegion, LawConfig};
 
 /// S9.4.1.6.4.5's limit, degrees.
 pub const LIMIT_DEG: f64 = 1.0;
@@ -125,44 +123,14 @@ pub fn check_scenario(
     scenario: &Scenario,
 ) -> Result<TransitionResult, TrackError> {
     let mut widths = Vec::new();
-    if track.dimming && ego.adaptive_count() > 0 {
-        let layout = Layout::new(scenario, track.lane_width_m);
-        let world_from_stim = layout.world_from_stimulus(scenario.stimulus);
-        let photometer = match scenario.stimulus {
-            Stimulus::Oncoming => geometry::oncoming_photometers(),
-            Stimulus::Preceding => geometry::preceding_photometers(),
-        }[0]
-        .position_m;
-        let target = world_from_stim.transform_point3(photometer);
-        let protected = geometry::protected_points(scenario.stimulus);
-        for bin in scenario.bins() {
-            let mut ego = ego.clone();
-            let range = 0.5 * (bin.from_m + bin.to_m);
-            let s = super::start_station(&mut ego, &layout, target, range);
-            ego.set_pose(ego.pose_at(&layout, s, 0.0));
-            let vehicle_from_stim = ego.world_from_vehicle().inverse() * world_from_stim;
-            let points: Vec<_> = protected
-                .iter()
-                .map(|&p| vehicle_from_stim.transform_point3(p))
-                .collect();
-            let mut law = Law::new(*law_config, ego.controlled_lamps())?;
-            let c = law_config;
-            let settle_s = c.rise_s + c.fall_s + c.hold_s + 0.5;
-            let steps = (settle_s / c.update_period_s).ceil() as usize + 1;
-            let mut commands = Vec::new();
-            for k in 0..steps {
-                let t = k as f64 * c.update_period_s;
-                let det = Detection {
-                    id: 1,
-                    time_s: t,
-                    points_m: points.clone(),
-                };
-                commands = law.update(t, scenario.speed_kmh(), &[det]);
-            }
-            for (&lamp, cmd) in ego.adaptive.iter().zip(&commands) {
-                let a = ego.scene.lamps[lamp].adaptive().expect("an adaptive lamp");
-                widths.extend(measure(&a.sampler, &cmd.state, &cmd.regions));
-            }
+    for settled in super::commanded::settled(ego, law_config, track, scenario)? {
+        for (i, cmd) in settled.commands.iter().enumerate() {
+            let a = settled
+                .ego
+                .adaptive_lamp(i)
+                .adaptive()
+                .expect("an adaptive lamp");
+            widths.extend(measure(&a.sampler, &cmd.state, &cmd.regions));
         }
     }
     let max_deg = widths.iter().copied().fold(0.0, f64::max);
@@ -177,7 +145,7 @@ pub fn check_scenario(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::law::{ControlledLamp, LawConfig};
+    use crate::law::{ControlledLamp, Detection, Law, LawConfig};
     use glam::{DMat4, DVec3};
     use photometry::adaptive::{AdaptiveModel, HvWindow, PixelBase, PixelFilter, PixelGrid};
 

@@ -9,12 +9,61 @@ fn json(stdout: &str) -> serde_json::Value {
         .unwrap_or_else(|e| panic!("not one JSON document ({e}):\n{stdout}"))
 }
 
+/// Recomputes the verdicts of an `adb-test --json` document from its parts and checks the
+/// document and the exit code agree with them: each photometry item against its bounds, each
+/// scenario's photometry from its items, a scenario's `pass` from its glare verdict (bins and
+/// transition zone) and its photometry, the run's from its scenarios. Returns (glare pass,
+/// photometry pass) of the run.
+fn verdicts(doc: &serde_json::Value, code: i32) -> (bool, bool) {
+    let (mut glare, mut phot) = (true, true);
+    for s in doc["scenarios"].as_array().unwrap() {
+        let bins_pass = s["bins"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|b| b["pass"] == true);
+        let g = bins_pass && s["transition_zone"]["pass"] == true;
+        assert_eq!(s["glare_pass"], g, "{}", s["number"]);
+        let p = &s["photometry"];
+        let mut all = true;
+        for pt in p["points"].as_array().unwrap() {
+            let m = pt["measured"].as_f64().unwrap();
+            let strict = pt["strict"] == true;
+            let ok_min = pt["required_min"]
+                .as_f64()
+                .is_none_or(|min| if strict { m > min } else { m >= min - 1e-9 });
+            let ok_max = pt["required_max"]
+                .as_f64()
+                .is_none_or(|max| if strict { m < max } else { m <= max + 1e-9 });
+            assert_eq!(pt["pass"], ok_min && ok_max, "{pt}");
+            if pt["area"] == "dimmed" {
+                assert!(pt["required_min"].is_null(), "dimmed: maxima only: {pt}");
+            }
+            if pt["area"] == "transition" {
+                assert!(pt["required_min"].is_null(), "{pt}");
+                assert_eq!(pt["required_max"], p["hv_max_cd"], "{pt}");
+            }
+            all &= ok_min && ok_max;
+        }
+        assert_eq!(p["pass"], all);
+        assert_eq!(s["pass"], g && all);
+        glare &= g;
+        phot &= all;
+    }
+    assert_eq!(doc["glare_pass"], glare);
+    assert_eq!(doc["photometry_pass"], phot);
+    assert_eq!(doc["pass"], glare && phot);
+    assert_eq!(code, if glare && phot { 0 } else { 1 });
+    (glare, phot)
+}
+
 #[test]
 fn adb_test_all_scenarios_pass_and_the_json_has_its_shape() {
     let (code, out, err) = nightdrive(&["adb-test", "--synthetic-ego", "--json"]);
-    assert_eq!(code, 0, "{err}");
     let doc = json(&out);
-    assert_eq!(doc["pass"], true);
+    let (glare, _) = verdicts(&doc, code);
+    assert!(glare, "{err}");
+    assert!(doc["photometry_pass"].is_boolean());
     let scenarios = doc["scenarios"].as_array().unwrap();
     assert_eq!(scenarios.len(), 8);
     for (i, s) in scenarios.iter().enumerate() {
@@ -88,6 +137,7 @@ fn adb_test_half_a_second_of_latency_fails_near_and_passes_far() {
     ]);
     assert_eq!(code, 1, "{err}");
     let doc = json(&out);
+    assert!(!verdicts(&doc, code).0);
     let bins = doc["scenarios"][0]["bins"].as_array().unwrap().clone();
     assert_eq!(bins[0]["pass"], false, "{bins:?}");
     assert_eq!(bins[3]["pass"], true, "{bins:?}");
@@ -116,7 +166,7 @@ fn adb_test_writes_an_html_report_with_a_plot_per_scenario() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("adb.html");
     let (code, _, err) = nightdrive(&["adb-test", "--synthetic-ego", "-o", out.to_str().unwrap()]);
-    assert_eq!(code, 0, "{err}");
+    assert!(matches!(code, 0 | 1), "{err}");
     let html = std::fs::read_to_string(&out).unwrap();
     assert_eq!(html.matches("<svg").count(), 8);
     assert_eq!(html.matches("</svg>").count(), 8);
@@ -128,13 +178,17 @@ fn adb_test_writes_an_html_report_with_a_plot_per_scenario() {
         "rear window",
         ">limit<",
         "S14.9.3.12",
+        "Photometry:",
+        "S9.4.1.6.4",
     ] {
         assert!(html.contains(text), "{text}");
     }
 }
 
-/// Every bundled `examples/scenes/adb-*.toml` passes all eight scenarios; with its matrix beams
-/// left fully on, scenario 1 fails.
+/// Every bundled `examples/scenes/adb-*.toml` passes the glare test of all eight scenarios;
+/// its photometry verdict (the bundled lamps are synthetic) is recomputed from its items and
+/// must agree with the document and the exit code; with its matrix beams left fully on,
+/// scenario 1 fails its glare bins.
 #[test]
 fn adb_test_every_bundled_adb_scene_passes_all_eight() {
     let mut scenes: Vec<String> = std::fs::read_dir(crate::example("scenes"))
@@ -149,9 +203,17 @@ fn adb_test_every_bundled_adb_scene_passes_all_eight() {
     assert!(!scenes.is_empty());
     for scene in &scenes {
         let (code, out, err) = nightdrive(&["adb-test", scene, "--scenario", "all", "--json"]);
-        assert_eq!(code, 0, "{scene}: {err}\n{out}");
         let doc = json(&out);
         assert_eq!(doc["scenarios"].as_array().unwrap().len(), 8);
+        let (glare, _) = verdicts(&doc, code);
+        assert!(glare, "{scene}: {err}");
+        // The photometry judged something in every scenario, dimmed light included.
+        for s in doc["scenarios"].as_array().unwrap() {
+            assert!(
+                s["photometry"]["evaluated"].as_u64().unwrap() > 0,
+                "{scene}"
+            );
+        }
         assert!(
             doc["ego"]["adaptive_lamps"].as_u64().unwrap() > 0,
             "{scene}"
@@ -165,7 +227,16 @@ fn adb_test_every_bundled_adb_scene_passes_all_eight() {
             "--json",
         ]);
         assert_eq!(code, 1, "{scene}");
-        assert_eq!(json(&out)["pass"], false);
+        let doc = json(&out);
+        assert!(!verdicts(&doc, code).0, "{scene}");
+        assert!(
+            doc["scenarios"][0]["bins"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .all(|b| b["pass"] == false),
+            "{scene}"
+        );
     }
 }
 
@@ -247,12 +318,13 @@ fn adb_test_reads_law_settings_from_a_file() {
     let (code, out, err) = run(&[]);
     assert_eq!(code, 1, "{err}");
     let doc = json(&out);
+    assert!(!verdicts(&doc, code).0, "{err}");
     assert_eq!(doc["law"]["latency_s"], 0.5);
     assert_eq!(doc["law"]["predict"], false);
     assert_eq!(doc["law"]["hold_s"], 0.5);
     assert_eq!(doc["law"]["margin_deg"], 1.0);
     let (code, out, err) = run(&["--latency-s", "0.1"]);
-    assert_eq!(code, 0, "{err}");
+    assert!(verdicts(&json(&out), code).0, "{err}");
     assert_eq!(json(&out)["law"]["latency_s"], 0.1);
     for bad in [
         "latency = 0.5\n",

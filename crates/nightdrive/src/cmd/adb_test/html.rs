@@ -6,6 +6,9 @@ use std::fmt::Write;
 
 use adb::law::LawConfig;
 use adb::track::{Ego, ScenarioResult};
+use analysis::regulation::Regulation;
+
+use super::photometry::ScenarioPhotometry;
 
 const WIDTH: f64 = 760.0;
 const HEIGHT: f64 = 380.0;
@@ -28,8 +31,17 @@ fn verdict(pass: bool) -> &'static str {
 }
 
 /// The whole page.
-pub fn report(source: &str, ego: &Ego, law: &LawConfig, results: &[ScenarioResult]) -> String {
-    let pass = results.iter().all(|r| r.pass);
+pub fn report(
+    source: &str,
+    ego: &Ego,
+    law: &LawConfig,
+    results: &[ScenarioResult],
+    photometries: &[ScenarioPhotometry],
+    (upper, lower): (&Regulation, &Regulation),
+) -> String {
+    let glare = results.iter().all(|r| r.pass);
+    let phot = photometries.iter().all(|p| p.pass);
+    let pass = glare && phot;
     let mut h = String::new();
     let _ = write!(
         h,
@@ -40,7 +52,7 @@ pub fn report(source: &str, ego: &Ego, law: &LawConfig, results: &[ScenarioResul
          .pass{{color:#1a7f37}}.fail{{color:#c62828;font-weight:bold}}</style></head><body>\n\
          <h1>FMVSS 108 ADB virtual track test</h1>\n\
          <p>Ego: <b>{veh}</b> from {src} ({n} lamps, {na} adaptive). Overall: \
-         <span class=\"{cls}\">{v}</span>.</p>\n\
+         <span class=\"{cls}\">{v}</span> (glare {gv}, photometry {pv}).</p>\n\
          <p>Law: margin {m} deg, transition {t} deg, hysteresis {hy} deg, latency {lat} s \
          (prediction {pred}), rise {rise} s, fall {fall} s, update every {up:.4} s; lower beams \
          only below {gate} km/h.</p>\n\
@@ -53,6 +65,8 @@ pub fn report(source: &str, ego: &Ego, law: &LawConfig, results: &[ScenarioResul
         na = ego.adaptive_count(),
         cls = if pass { "pass" } else { "fail" },
         v = verdict(pass),
+        gv = verdict(glare),
+        pv = verdict(phot),
         m = law.margin_deg,
         t = law.transition_deg,
         hy = law.hysteresis_deg,
@@ -63,7 +77,16 @@ pub fn report(source: &str, ego: &Ego, law: &LawConfig, results: &[ScenarioResul
         up = law.update_period_s,
         gate = law.speed_gate_kmh,
     );
-    for r in results {
+    let _ = writeln!(
+        h,
+        "<p>Photometry (S9.4.1.6.4.3&ndash;.5, to be checked against 49 CFR 571.108 \
+         S9.4.1.6.4): each adaptive headlamp as commanded at the middle of each bin, unreduced \
+         light against {}, dimmed light against the maxima of {}, transition-zone points \
+         against the upper-beam H-V maximum only (docs/adb.md).</p>",
+        esc(&upper.name),
+        esc(&lower.name)
+    );
+    for (r, p) in results.iter().zip(photometries) {
         let road = match r.radius_m {
             Some(radius) => format!("radius {radius:.1} m"),
             None => "straight".into(),
@@ -75,8 +98,8 @@ pub fn report(source: &str, ego: &Ego, law: &LawConfig, results: &[ScenarioResul
              transition zone {:.3} deg (limit {:.1} deg, {} edges): {}.</p>\n",
             r.scenario.number,
             esc(r.scenario.name),
-            if r.pass { "pass" } else { "fail" },
-            verdict(r.pass),
+            if r.pass && p.pass { "pass" } else { "fail" },
+            verdict(r.pass && p.pass),
             r.speed_kmh,
             r.samples,
             r.excluded,
@@ -103,9 +126,48 @@ pub fn report(source: &str, ego: &Ego, law: &LawConfig, results: &[ScenarioResul
             );
         }
         h.push_str("</table>\n");
+        h.push_str(&photometry_table(p));
         h.push_str(&plot(r));
     }
     h.push_str("</body></html>\n");
+    h
+}
+
+/// One scenario's photometry: the verdict and the failed test items.
+fn photometry_table(p: &ScenarioPhotometry) -> String {
+    let failed: Vec<_> = p.failed().collect();
+    let mut h = format!(
+        "<p>Photometry: <span class=\"{}\">{}</span>, {} of {} test items failed.</p>\n",
+        if p.pass { "pass" } else { "fail" },
+        verdict(p.pass),
+        failed.len(),
+        p.evaluated()
+    );
+    if failed.is_empty() {
+        return h;
+    }
+    h.push_str(
+        "<table><tr><th>bin (m)</th><th>lamp</th><th>table</th><th>item</th><th>area</th>\
+         <th>measured (cd)</th><th>min</th><th>max</th></tr>\n",
+    );
+    let cd = |x: Option<f64>| x.map_or("-".to_string(), |x| format!("{x:.0}"));
+    for (c, pt) in failed {
+        let _ = writeln!(
+            h,
+            "<tr><td>{:.0}&ndash;{:.0}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>\
+             <td class=\"fail\">{:.0}</td><td>{}</td><td>{}</td></tr>",
+            c.from_m,
+            c.to_m,
+            esc(&c.lamp),
+            esc(&pt.table),
+            esc(&pt.result.name),
+            pt.area.name(),
+            pt.result.measured,
+            cd(pt.result.required_min),
+            cd(pt.result.required_max)
+        );
+    }
+    h.push_str("</table>\n");
     h
 }
 

@@ -2,22 +2,28 @@
 //! `--synthetic-ego` instead of SCENE): the FMVSS 108 ADB virtual track test (`adb::track`,
 //! `docs/adb.md`) of a scene vehicle's lamps under the glare-free high-beam law.
 //!
-//! Exit codes: 0 every scenario passes, 1 some scenario fails, 2 bad input.
+//! Exit codes: 0 every scenario passes (glare and photometry), 1 some scenario fails, 2 bad input.
 //!
 //! JSON (`--json`, stdout is this one document; progress goes to stderr): `pass`, `ego`
 //! {`source` (the scene path or "synthetic"), `vehicle`, `lamps`, `adaptive_lamps`}, `law` (the
 //! settings used), `scenarios` [{`number`, `name`, `pass`, `speed_kmh`, `radius_m` (null on a
 //! straight), `max_range_m`, `bins` [{`from_m`, `to_m`, `max_lx` (rounded to 0.1 lx; null: no
 //! sample), `limit_lx`, `pass`, `max_raw_lx`, `photometer`, `at_range_m`}], `transition_zone`
-//! {`max_deg`, `limit_deg`, `edges`, `pass`}, `samples`, `excluded_by_pitch`}].
+//! {`max_deg`, `limit_deg`, `edges`, `pass`}, `samples`, `excluded_by_pitch`, `glare_pass` (the
+//! bins and the transition zone), `photometry` {`pass`, `upper_table`, `lower_table`,
+//! `hv_max_cd`, `evaluated`, `failed`, `points`, `skipped`} (S9.4.1.6.4.3–.5, `photometry`)}],
+//! `glare_pass`, `photometry_pass`. A scenario's `pass` is its glare and photometry verdicts
+//! together; the run's `pass` is every scenario's.
 
 mod html;
+mod photometry;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use adb::law::LawConfig;
 use adb::track::{self, Ego, SCENARIOS, Scenario, ScenarioResult, TrackConfig};
+use analysis::regulation::Regulation;
 use anyhow::{Context, bail};
 use serde_json::{Value, json};
 
@@ -29,7 +35,13 @@ S14.9.3.12) on a virtual track: the scene's vehicle (the first with an adaptive 
 vehicle, the control law dims its matrix or pixel lamps around the stimulus with the given
 latency, and the illuminance at the stimulus's photometers is scored per distance bin
 (maximum, rounded to 0.1 lx, against the limit). The transition zone between dimmed and
-undimmed light is checked too (at most 1.0 deg, S9.4.1.6.4.5).
+undimmed light is checked too (at most 1.0 deg, S9.4.1.6.4.5), and the ADB photometry
+(S9.4.1.6.4.3-.5): each adaptive headlamp as commanded at the middle of each bin, its
+unreduced light against the upper-beam table (--upper-table, default fmvss108-ub1), its
+dimmed light against the lower-beam table's maxima (--lower-table, default fmvss108-lb1v),
+transition-zone points against the upper-beam H-V maximum only. A scenario passes when its
+glare bins, its transition zone and its photometry pass; the JSON gives `glare_pass` and
+`photometry.pass` apart.
 The scenario table and the limits come from an open implementation of the test, not from
 the regulation text: to be checked against 49 CFR 571.108 S14.9.3.12 (docs/adb.md).
 --synthetic-ego tests the built-in vehicle (synthetic low beams and 62-segment matrix high
@@ -92,6 +104,12 @@ pub struct Args {
     /// Time between two illuminance samples, seconds
     #[arg(long)]
     pub sample_period_s: Option<f64>,
+    /// Upper-beam table the unreduced light must meet (see `nightdrive check --list`)
+    #[arg(long, value_name = "TABLE", default_value = photometry::DEFAULT_UPPER)]
+    pub upper_table: String,
+    /// Lower-beam table whose maxima the dimmed light must meet
+    #[arg(long, value_name = "TABLE", default_value = photometry::DEFAULT_LOWER)]
+    pub lower_table: String,
 }
 
 /// Largest law settings file read.
@@ -135,6 +153,7 @@ fn scenarios(spec: &str) -> anyhow::Result<Vec<&'static Scenario>> {
 
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let chosen = scenarios(&args.scenario)?;
+    let (upper, lower) = photometry::tables(&args.upper_table, &args.lower_table)?;
     let law = law_config(&args)?;
     law.validate().context("law settings")?;
     let track_config = TrackConfig {
@@ -172,9 +191,23 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         Err(e @ track::TrackError::Setting { .. }) => bail!("{e}"),
         Err(e) => return Err(e.into()),
     };
-    let pass = results.iter().all(|r| r.pass);
+    let mut photometries = Vec::new();
+    for r in &results {
+        eprintln!("adb-test: photometry of scenario {}", r.scenario.number);
+        photometries.push(photometry::check(
+            &ego,
+            &law,
+            &track_config,
+            &r.scenario,
+            (&upper, &lower),
+        )?);
+    }
+    let glare_pass = results.iter().all(|r| r.pass);
+    let photometry_pass = photometries.iter().all(|p| p.pass);
+    let pass = glare_pass && photometry_pass;
+    let tables = (&upper, &lower);
     if let Some(out) = &args.output {
-        let page = html::report(&source, &ego, &law, &results);
+        let page = html::report(&source, &ego, &law, &results, &photometries, tables);
         user_files::write_atomic(out, page.as_bytes())
             .with_context(|| format!("cannot write {}", out.display()))?;
         eprintln!("wrote {}", out.display());
@@ -182,6 +215,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if args.json {
         let doc = json!({
             "pass": pass,
+            "glare_pass": glare_pass,
+            "photometry_pass": photometry_pass,
             "ego": {
                 "source": source,
                 "vehicle": ego.name,
@@ -189,20 +224,30 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 "adaptive_lamps": ego.adaptive_count(),
             },
             "law": serde_json::to_value(law)?,
-            "scenarios": results.iter().map(scenario_json).collect::<Vec<Value>>(),
+            "scenarios": results
+                .iter()
+                .zip(&photometries)
+                .map(|(r, p)| scenario_json(r, p, tables))
+                .collect::<Vec<Value>>(),
         });
         println!("{}", serde_json::to_string_pretty(&doc)?);
     } else {
-        print_tables(&source, &ego, &results);
+        print_tables(&source, &ego, &results, &photometries, tables);
     }
     Ok(crate::exit::check(!pass))
 }
 
-fn scenario_json(r: &ScenarioResult) -> Value {
+fn scenario_json(
+    r: &ScenarioResult,
+    p: &photometry::ScenarioPhotometry,
+    tables: (&Regulation, &Regulation),
+) -> Value {
     json!({
         "number": r.scenario.number,
         "name": r.scenario.name,
-        "pass": r.pass,
+        "pass": r.pass && p.pass,
+        "glare_pass": r.pass,
+        "photometry": photometry::json(p, tables),
         "speed_kmh": r.speed_kmh,
         "radius_m": r.radius_m,
         "max_range_m": r.scenario.max_range_m,
@@ -227,7 +272,13 @@ fn scenario_json(r: &ScenarioResult) -> Value {
     })
 }
 
-fn print_tables(source: &str, ego: &Ego, results: &[ScenarioResult]) {
+fn print_tables(
+    source: &str,
+    ego: &Ego,
+    results: &[ScenarioResult],
+    photometries: &[photometry::ScenarioPhotometry],
+    (upper, lower): (&Regulation, &Regulation),
+) {
     println!(
         "FMVSS 108 ADB track test (S14.9.3.12; table and limits to be checked against the \
          regulation text): {source}, vehicle {} ({} lamps, {} adaptive)",
@@ -235,7 +286,7 @@ fn print_tables(source: &str, ego: &Ego, results: &[ScenarioResult]) {
         ego.lamps().len(),
         ego.adaptive_count()
     );
-    for r in results {
+    for (r, p) in results.iter().zip(photometries) {
         let road = match r.radius_m {
             Some(radius) => format!("radius {radius:.1} m"),
             None => "straight".to_string(),
@@ -244,7 +295,7 @@ fn print_tables(source: &str, ego: &Ego, results: &[ScenarioResult]) {
             "\n{} {}: {}  ({:.1} km/h, {road})",
             r.scenario.number,
             r.scenario.name,
-            verdict(r.pass),
+            verdict(r.pass && p.pass),
             r.speed_kmh
         );
         println!("  range (m)    max (lx)  limit (lx)  verdict  where");
@@ -278,9 +329,47 @@ fn print_tables(source: &str, ego: &Ego, results: &[ScenarioResult]) {
                 r.excluded, r.samples
             );
         }
+        let failed: Vec<_> = p.failed().collect();
+        println!(
+            "  glare: {}; photometry ({} unreduced / {} maxima dimmed, as commanded at each \
+             bin's middle): {} of {} test items failed {}",
+            verdict(r.pass),
+            upper.name,
+            lower.name,
+            failed.len(),
+            p.evaluated(),
+            verdict(p.pass)
+        );
+        for (c, pt) in failed.iter().take(12) {
+            let bound = match (pt.result.required_min, pt.result.required_max) {
+                (Some(min), Some(max)) => format!("{min:.0}-{max:.0}"),
+                (Some(min), None) => format!(">= {min:.0}"),
+                (None, Some(max)) => format!("<= {max:.0}"),
+                (None, None) => "-".to_string(),
+            };
+            println!(
+                "    {:>3.0}-{:<3.0} m {:<12} {} {:<14} {:<10} {:>9.0} cd  required {bound}",
+                c.from_m,
+                c.to_m,
+                c.lamp,
+                pt.table,
+                pt.result.name,
+                pt.area.name(),
+                pt.result.measured
+            );
+        }
+        if failed.len() > 12 {
+            println!("    … and {} more (--json for all)", failed.len() - 12);
+        }
     }
-    let pass = results.iter().all(|r| r.pass);
-    println!("\noverall: {}", verdict(pass));
+    let glare = results.iter().all(|r| r.pass);
+    let phot = photometries.iter().all(|p| p.pass);
+    println!(
+        "\nglare: {}; photometry: {}; overall: {}",
+        verdict(glare),
+        verdict(phot),
+        verdict(glare && phot)
+    );
 }
 
 fn verdict(pass: bool) -> &'static str {
