@@ -144,6 +144,40 @@ fn adb_test_half_a_second_of_latency_fails_near_and_passes_far() {
     assert_eq!(doc["law"]["latency_s"], 0.5);
 }
 
+/// The tables are chosen by option and reported; their verdicts are recomputed from the items.
+#[test]
+fn adb_test_photometry_tables_are_chosen_by_option() {
+    let (code, out, err) = nightdrive(&[
+        "adb-test",
+        "--synthetic-ego",
+        "--scenario",
+        "7",
+        "--upper-table",
+        "fmvss108-ub2",
+        "--lower-table",
+        "fmvss108-lb2m",
+        "--json",
+    ]);
+    let doc = json(&out);
+    verdicts(&doc, code);
+    let p = &doc["scenarios"][0]["photometry"];
+    assert_eq!(p["upper_table"], "fmvss108-ub2", "{err}");
+    assert_eq!(p["lower_table"], "fmvss108-lb2m");
+    let tables: std::collections::BTreeSet<&str> = p["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|pt| pt["table"].as_str().unwrap())
+        .collect();
+    assert!(
+        tables
+            .iter()
+            .all(|t| ["fmvss108-ub2", "fmvss108-lb2m"].contains(t)),
+        "{tables:?}"
+    );
+    assert!(tables.contains("fmvss108-ub2"), "{tables:?}");
+}
+
 #[test]
 fn adb_test_bad_input_exits_2() {
     for args in [
@@ -153,6 +187,24 @@ fn adb_test_bad_input_exits_2() {
         vec!["adb-test", "examples/scenes/no-such-scene.toml"],
         vec!["adb-test"],
         vec!["adb-test", "--synthetic-ego", "--vehicle", "nobody"],
+        vec![
+            "adb-test",
+            "--synthetic-ego",
+            "--upper-table",
+            "fmvss108-lb1v",
+        ],
+        vec![
+            "adb-test",
+            "--synthetic-ego",
+            "--lower-table",
+            "fmvss108-ub1",
+        ],
+        vec![
+            "adb-test",
+            "--synthetic-ego",
+            "--lower-table",
+            "no-such-table",
+        ],
     ] {
         let (code, out, err) = nightdrive(&args);
         assert_eq!(code, 2, "{args:?}: {err}");
