@@ -132,20 +132,6 @@ impl ModuleText<'_> {
     }
 }
 
-fn parse_module(text: &str, path: &Path) -> R<ModuleFile> {
-    values::check(text, path)?;
-    toml::from_str::<ModuleFile>(text).map_err(|e| {
-        let msg = e.message().trim().to_string();
-        let offset = e.span().map_or(0, |s| s.start);
-        let (key, suggestion) = unknown_and_suggestion(&msg);
-        SceneError::Syntax {
-            at: Location::at_offset(path, text, offset, key),
-            message: msg,
-            suggestion,
-        }
-    })
-}
-
 impl Builder {
     /// The module at `path` (named at `at`), read once per scene.
     pub(super) fn adaptive_module(&mut self, at: Location, path: &Path) -> R<LoadedLamp> {
@@ -159,7 +145,7 @@ impl Builder {
                 suggestion: None,
             }
         })?;
-        let file = parse_module(&text, path)?;
+        let file: ModuleFile = super::parse_file(&text, path)?;
         let m = ModuleText { path, text };
         let (model, initial, full) = match file.adaptive.get_ref().kind {
             ModuleKind::Segmented => self.segmented(&m, &file)?,

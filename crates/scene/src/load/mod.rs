@@ -69,11 +69,14 @@ fn read_text(path: &Path) -> Result<String, SceneError> {
 /// Largest scene file (and included file) read: 16 MiB.
 pub const MAX_SCENE_FILE_BYTES: u64 = 16 << 20;
 
-/// Parses one TOML text into a [`SceneFile`], turning toml/serde errors into located ones with a
-/// suggestion for unknown keys and values.
-pub(crate) fn parse_file(text: &str, path: &Path) -> Result<SceneFile, SceneError> {
+/// Parses one TOML text (a scene file, or a lamp module file) into `T`, turning toml/serde errors
+/// into located ones with a suggestion for unknown keys and values.
+pub(crate) fn parse_file<T: serde::de::DeserializeOwned>(
+    text: &str,
+    path: &Path,
+) -> Result<T, SceneError> {
     values::check(text, path)?;
-    toml::from_str::<SceneFile>(text).map_err(|e| {
+    toml::from_str::<T>(text).map_err(|e| {
         let msg = e.message().trim().to_string();
         let offset = e.span().map_or(0, |s| s.start);
         let (key, suggestion) = unknown_and_suggestion(&msg);
@@ -137,7 +140,7 @@ fn collect(
             suggestion: None,
         });
     }
-    let file = parse_file(&text, &path)?;
+    let file: SceneFile = parse_file(&text, &path)?;
     if stack.is_empty() {
         budget.max = Limits::from_def(file.limits.as_ref()).max_files;
     }
